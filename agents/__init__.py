@@ -1,0 +1,1 @@
+"""lh_bench.agents"""

@@ -1,0 +1,1 @@
+"""Sub-commands of the ``lh-bench`` CLI, one module each."""
