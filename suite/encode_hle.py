@@ -29,8 +29,9 @@ def hle_offsets(cfg):
 
 
 @njit(cache=True, inline="always")
-def encode_last_action(out, base, observer, P, H, player, mtype, target_off, color, rank, reveal, index, card,
-                       scored, info_token):
+def encode_last_action(
+    out, base, observer, P, H, player, mtype, target_off, color, rank, reveal, index, card, scored, info_token
+):
     """Write HLE's 55-bit (2 players) last-action block at ``out[base:]`` for a move by absolute seat
     ``player`` as seen by ``observer``. Bits must already be zero."""
     rel = (player - observer + P) % P
@@ -92,9 +93,23 @@ def encode_public(s, g, observer, cfg, out, board):
                 out[base + i] = 1
     o += DECK_SIZE
     if s.la_player[g] >= 0:
-        encode_last_action(out, o, observer, P, H, s.la_player[g], s.la_type[g], s.la_target[g], s.la_color[g],
-                           s.la_rank[g], s.la_reveal[g], s.la_index[g], s.la_card[g], s.la_scored[g],
-                           s.la_info[g])
+        encode_last_action(
+            out,
+            o,
+            observer,
+            P,
+            H,
+            s.la_player[g],
+            s.la_type[g],
+            s.la_target[g],
+            s.la_color[g],
+            s.la_rank[g],
+            s.la_reveal[g],
+            s.la_index[g],
+            s.la_card[g],
+            s.la_scored[g],
+            s.la_info[g],
+        )
     return o + 2 * P + 4 + 10 + 2 * H + 27
 
 

@@ -115,8 +115,7 @@ class HanabiEngine:
             out = np.empty((self.batch, self.config.players, self.config.hle_dim), dtype=np.uint8)
         elif out.shape != (self.batch, self.config.players, self.config.hle_dim) or out.dtype != np.uint8:
             raise EngineInputError(
-                f"out must be uint8{(self.batch, self.config.players, self.config.hle_dim)}, "
-                f"got {out.dtype}{out.shape}"
+                f"out must be uint8{(self.batch, self.config.players, self.config.hle_dim)}, got {out.dtype}{out.shape}"
             )
         (encode_hle_parallel if self.parallel else encode_hle_serial)(self.state, self.cfg, out)
         return out

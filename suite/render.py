@@ -31,8 +31,10 @@ def render_game(s: GameState, g: int, cfg: GameConfig) -> str:
         cards = []
         for i in range(int(s.hand_len[g, p])):
             k = _knowledge(
-                int(s.col_plaus[g, p, i]), int(s.rank_plaus[g, p, i]),
-                int(s.col_hint[g, p, i]), int(s.rank_hint[g, p, i]),
+                int(s.col_plaus[g, p, i]),
+                int(s.rank_plaus[g, p, i]),
+                int(s.col_hint[g, p, i]),
+                int(s.rank_hint[g, p, i]),
             )
             cards.append(f"{card_name(int(s.hand[g, p, i]))}[{k}]")
         marker = ">" if p == s.cur[g] and s.status[g] == 0 else " "
