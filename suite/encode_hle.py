@@ -8,15 +8,16 @@ hands ``(P-1)*H*25 + P``, board ``(50 - P*H) + 25 + max_info + max_life``, disca
 
 from __future__ import annotations
 
-from numba import njit, prange
+from numba import prange
 
+from .jit import batch_kernel, kernel
 from .rules import DECK_SIZE, MOVE_DISCARD, MOVE_PLAY, MOVE_REVEAL_COLOR, MOVE_REVEAL_RANK
 
 # offset of rank r's thermometer inside a colour's 10-bit discard block
 _DISCARD_RANK_OFFSET = (0, 3, 5, 7, 9)
 
 
-@njit(cache=True, inline="always")
+@kernel
 def hle_offsets(cfg):
     """Start of each section: (board, discards, last_action, knowledge, total)."""
     P, H, max_info, max_life = cfg[0], cfg[1], cfg[2], cfg[3]
@@ -28,7 +29,7 @@ def hle_offsets(cfg):
     return board, discards, last_action, knowledge, total
 
 
-@njit(cache=True, inline="always")
+@kernel
 def encode_last_action(
     out, base, observer, P, H, player, mtype, target_off, color, rank, reveal, index, card, scored, info_token
 ):
@@ -65,7 +66,7 @@ def encode_last_action(
             out[o + 1] = 1
 
 
-@njit(cache=True)
+@kernel
 def encode_public(s, g, observer, cfg, out, board):
     """Board, discards and last-action sections (shared by the hle and sad layouts), starting at ``board``.
     Returns the offset just past the last-action section."""
@@ -113,7 +114,7 @@ def encode_public(s, g, observer, cfg, out, board):
     return o + 2 * P + 4 + 10 + 2 * H + 27
 
 
-@njit(cache=True)
+@kernel
 def encode_hle_game(s, g, observer, cfg, out):
     """Canonical encoding of game ``g`` for seat ``observer`` into ``out`` (uint8[hle_dim], overwritten)."""
     P, H = cfg[0], cfg[1]
@@ -149,7 +150,7 @@ def encode_hle_game(s, g, observer, cfg, out):
                 out[base + 30 + rh] = 1
 
 
-@njit(cache=True)
+@kernel
 def encode_hle_serial(s, cfg, out):
     """Encode every seat of every game: ``out`` uint8[B, P, hle_dim]."""
     P = cfg[0]
@@ -158,7 +159,7 @@ def encode_hle_serial(s, cfg, out):
             encode_hle_game(s, g, p, cfg, out[g, p])
 
 
-@njit(cache=True, parallel=True)
+@batch_kernel
 def encode_hle_parallel(s, cfg, out):
     """``encode_hle_serial`` with games spread over threads."""
     P = cfg[0]

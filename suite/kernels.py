@@ -10,8 +10,9 @@ with ``prange``. Move ids follow HLE: discard ``i``, play ``H + i``, colour hint
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from .jit import batch_kernel, kernel
 from .rules import (
     COMPLETED_FIREWORKS,
     DECK_SIZE,
@@ -34,7 +35,7 @@ ERR_NOT_NOOP = 3  # a seat that is not on turn (or a finished game) did not play
 _ALL5 = np.uint8(31)
 
 
-@njit(cache=True, inline="always")
+@kernel
 def splitmix64(x):
     """One step of SplitMix64 on a uint64 state; returns (new_state, output)."""
     x = x + np.uint64(0x9E3779B97F4A7C15)
@@ -45,7 +46,7 @@ def splitmix64(x):
     return x, z
 
 
-@njit(cache=True)
+@kernel
 def shuffle_deck(deck_row, seed):
     """Fill ``deck_row`` (int8[50]) with a uniformly shuffled deck determined by ``seed`` (uint64)."""
     k = 0
@@ -64,7 +65,7 @@ def shuffle_deck(deck_row, seed):
         deck_row[j] = t
 
 
-@njit(cache=True)
+@kernel
 def deal_game(s, g, cfg):
     """Reset game ``g`` to its initial state, dealing from the deck already in ``s.deck[g]``."""
     P, H, max_info, max_life = cfg[0], cfg[1], cfg[2], cfg[3]
@@ -109,7 +110,7 @@ def deal_game(s, g, cfg):
     s.la_info[g] = 0
 
 
-@njit(cache=True)
+@kernel
 def reset_games(s, seeds, which, cfg):
     """Shuffle and deal every game ``g`` with ``which[g]`` true, using ``seeds[g]`` (uint64[B])."""
     for g in range(s.deck.shape[0]):
@@ -118,7 +119,7 @@ def reset_games(s, seeds, which, cfg):
             deal_game(s, g, cfg)
 
 
-@njit(cache=True, inline="always")
+@kernel
 def hand_has_color(s, g, p, c):
     for i in range(s.hand_len[g, p]):
         if s.hand[g, p, i] // 5 == c:
@@ -126,7 +127,7 @@ def hand_has_color(s, g, p, c):
     return False
 
 
-@njit(cache=True, inline="always")
+@kernel
 def hand_has_rank(s, g, p, r):
     for i in range(s.hand_len[g, p]):
         if s.hand[g, p, i] % 5 == r:
@@ -134,7 +135,7 @@ def hand_has_rank(s, g, p, r):
     return False
 
 
-@njit(cache=True)
+@kernel
 def is_legal(s, g, move, cfg):
     """Whether move uid ``move`` is legal for the seat on turn in game ``g`` (which must be running)."""
     P, H, max_info = cfg[0], cfg[1], cfg[2]
@@ -158,7 +159,7 @@ def is_legal(s, g, move, cfg):
     return False
 
 
-@njit(cache=True)
+@kernel
 def legal_mask_game(s, g, cfg, mask):
     """Write the legal-action mask of game ``g`` into ``mask`` (uint8[P, A+1]): the seat on turn gets its legal
     moves, every other seat (and every seat of a finished game) only the no-op."""
@@ -177,14 +178,14 @@ def legal_mask_game(s, g, cfg, mask):
             mask[cur, a] = 1
 
 
-@njit(cache=True)
+@kernel
 def legal_masks(s, cfg, masks):
     """Legal masks of every game: ``masks`` uint8[B, P, A+1]."""
     for g in range(s.deck.shape[0]):
         legal_mask_game(s, g, cfg, masks[g])
 
 
-@njit(cache=True)
+@kernel
 def validate_actions(s, actions, cfg):
     """Check ``actions`` (int[B, P]) without changing anything.
 
@@ -206,7 +207,7 @@ def validate_actions(s, actions, cfg):
     return ERR_NONE, -1, -1
 
 
-@njit(cache=True, inline="always")
+@kernel
 def remove_card(s, g, p, idx):
     """Erase slot ``idx`` of seat ``p``; later cards and their knowledge shift left."""
     n = s.hand_len[g, p]
@@ -224,7 +225,7 @@ def remove_card(s, g, p, idx):
     s.hand_len[g, p] = n - 1
 
 
-@njit(cache=True, inline="always")
+@kernel
 def draw_card(s, g, p):
     """Deal the next deck card to the end of seat ``p``'s hand if the deck is not empty."""
     if s.deck_pos[g] < DECK_SIZE:
@@ -238,7 +239,7 @@ def draw_card(s, g, p):
         s.deck_pos[g] += 1
 
 
-@njit(cache=True)
+@kernel
 def apply_move_game(s, g, move, cfg):
     """Apply legal move uid ``move`` of the seat on turn in running game ``g``, then deal, advance the turn and
     update status, score and reward, exactly as HLE's ``HanabiState::ApplyMove``."""
@@ -332,7 +333,7 @@ def apply_move_game(s, g, move, cfg):
     s.reward[g] = np.float32(s.score[g] - prev_score)
 
 
-@njit(cache=True)
+@kernel
 def step_game(s, g, actions_row, cfg):
     """One step of game ``g`` given every seat's action (int[P]); finished games only zero their reward."""
     if s.status[g] != RUNNING:
@@ -341,14 +342,14 @@ def step_game(s, g, actions_row, cfg):
     apply_move_game(s, g, actions_row[s.cur[g]], cfg)
 
 
-@njit(cache=True)
+@kernel
 def step_serial(s, actions, cfg):
     """Step every game with ``actions`` int[B, P] (already validated)."""
     for g in range(s.deck.shape[0]):
         step_game(s, g, actions[g], cfg)
 
 
-@njit(cache=True, parallel=True)
+@batch_kernel
 def step_parallel(s, actions, cfg):
     """``step_serial`` with the games spread over threads."""
     for g in prange(s.deck.shape[0]):

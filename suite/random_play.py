@@ -1,0 +1,72 @@
+"""Uniform-random legal play inside the engine loop (Numba), used by benchmarks and smoke tests.
+
+``random_play_steps`` runs ``iters`` iterations over B games; each iteration every game makes one move (a
+finished game is first re-dealt with its next seed) and, when ``encode`` is set, every seat's HLE encoding is
+written into ``obs`` uint8[B, P, hle_dim]. So one call makes exactly ``iters * B`` steps.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import prange
+
+from .encode_hle import encode_hle_game
+from .jit import batch_kernel, kernel
+from .kernels import apply_move_game, deal_game, is_legal, shuffle_deck, splitmix64
+from .rules import RUNNING
+
+
+@kernel
+def random_legal_move(s, g, cfg, rng):
+    """A uniformly random legal move uid for the seat on turn in game ``g``; advances ``rng[g]`` (uint64[B])."""
+    P, H = cfg[0], cfg[1]
+    noop = 2 * H + 10 * (P - 1)
+    n = 0
+    for a in range(noop):
+        if is_legal(s, g, a, cfg):
+            n += 1
+    x, z = splitmix64(rng[g])
+    rng[g] = x
+    k = np.int64(z % np.uint64(n))
+    for a in range(noop):
+        if is_legal(s, g, a, cfg):
+            if k == 0:
+                return a
+            k -= 1
+    return -1
+
+
+@kernel
+def _play_one(s, g, cfg, rng, next_seed, encode, obs):
+    if s.status[g] != RUNNING:
+        shuffle_deck(s.deck[g], next_seed[g])
+        next_seed[g] += np.uint64(s.deck.shape[0])
+        deal_game(s, g, cfg)
+    apply_move_game(s, g, random_legal_move(s, g, cfg, rng), cfg)
+    if encode:
+        for p in range(cfg[0]):
+            encode_hle_game(s, g, p, cfg, obs[g, p])
+
+
+@kernel
+def random_play_serial(s, cfg, rng, next_seed, iters, encode, obs):
+    """``iters`` random-legal steps of every game (see module docstring). Returns the number of games finished."""
+    finished = 0
+    for _ in range(iters):
+        for g in range(s.deck.shape[0]):
+            _play_one(s, g, cfg, rng, next_seed, encode, obs)
+            if s.status[g] != RUNNING:
+                finished += 1
+    return finished
+
+
+@batch_kernel
+def random_play_parallel(s, cfg, rng, next_seed, iters, encode, obs):
+    """``random_play_serial`` with games spread over threads (each game's sequence is the same)."""
+    finished = 0
+    for g in prange(s.deck.shape[0]):
+        for _ in range(iters):
+            _play_one(s, g, cfg, rng, next_seed, encode, obs)
+            if s.status[g] != RUNNING:
+                finished += 1
+    return finished
