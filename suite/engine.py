@@ -17,7 +17,7 @@ import numpy as np
 
 from . import kernels
 from .encode_hle import encode_hle_game, encode_hle_parallel, encode_hle_serial
-from .rules import STATUS_NAMES, GameConfig, move_name
+from .rules import COPIES_PER_RANK, STATUS_NAMES, GameConfig, move_name
 from .state import GameState, allocate_state, copy_state
 
 PARALLEL_MIN_BATCH = 256
@@ -74,6 +74,21 @@ class HanabiEngine:
             if not self._was_reset and not which.all():
                 raise EngineInputError("the first reset must reset every game")
         kernels.reset_games(self.state, seeds, which, self.cfg)
+        self._was_reset = True
+
+    def reset_decks(self, decks) -> None:
+        """Deal new games from given deck orders: ``decks`` int[B, 50] card ids (colour*5 + rank), each a
+        permutation of the full deck. Used by tests, the HLE oracle and golden trajectories."""
+        d = np.asarray(decks)
+        if d.shape != (self.batch, 50) or d.dtype.kind not in "iu":
+            raise EngineInputError(f"decks must be integers of shape ({self.batch}, 50), got {d.dtype}{d.shape}")
+        full = np.array(COPIES_PER_RANK * 5)
+        for g in range(self.batch):
+            if (d[g] < 0).any() or (d[g] > 24).any() or not np.array_equal(np.bincount(d[g], minlength=25), full):
+                raise EngineInputError(f"decks[{g}] is not a permutation of the 50-card deck")
+        self.state.deck[...] = d
+        for g in range(self.batch):
+            kernels.deal_game(self.state, g, self.cfg)
         self._was_reset = True
 
     def _require_reset(self) -> None:
