@@ -14,7 +14,7 @@ import traceback
 from . import __version__
 from .errors import LhBenchError
 
-COMMAND_MODULES: list[str] = []
+COMMAND_MODULES: list[str] = ["check", "bench", "verify"]
 
 
 def build_parser() -> argparse.ArgumentParser:

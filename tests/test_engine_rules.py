@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from engine_helpers import card, engine_with_deck, move, uid_color, uid_discard, uid_play, uid_rank
+from engine_helpers import card, engine_with_deck, move, uid_color, uid_play, uid_rank
 
 from lh_bench.suite import EngineInputError, GameConfig, HanabiEngine
 from lh_bench.suite.rules import COMPLETED_FIREWORKS, OUT_OF_CARDS, OUT_OF_LIFE_TOKENS, TRUNCATED

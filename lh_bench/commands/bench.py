@@ -28,7 +28,7 @@ def run_engine(args) -> int:
     print(res["work"])
     print(f"cores {res['cpu_count']}, numba threads {res['numba_threads']}, jit/cache load {res['jit_seconds']:.2f}s")
     if res.get("hle_missing"):
-        print("HLE not installed: no reference (CMAKE_POLICY_VERSION_MINIMUM=3.5 pip install hanabi-learning-environment==0.0.4)")
+        print("HLE not installed, no reference: CMAKE_POLICY_VERSION_MINIMUM=3.5 pip install '.[test]'")
     rows = [
         [
             r["impl"],
