@@ -1,0 +1,174 @@
+"""Turn an agent spec (``module:Class``, ``path/to/file.py:Class`` or a pool id) into a :class:`Policy`.
+
+Spec forms:
+
+- ``pkg.module:Name`` -- a dotted module importable from ``sys.path`` or the current directory;
+- ``path/to/file.py:Name`` -- a Python file (absolute or relative to the current directory);
+- ``some-id`` (no ``:``) -- a pool id, handed to a resolver: the ``resolver`` argument, else the function given to
+  :func:`register_pool_resolver`. If none is registered, ``lh_bench.suite.pool`` is imported once (if it exists)
+  so that it can register itself.
+
+``Name`` is a class or any factory callable; it is called with ``**kwargs``. Every failure is raised as ONE line,
+:class:`~lh_bench.errors.LhBenchError` (exit code 2) naming the spec and what is wrong.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import importlib.util
+import os
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from lh_bench.errors import LhBenchError
+
+from .protocol import ENCODINGS, Policy
+
+PoolResolver = Callable[..., Any]
+"""``resolver(pool_id, **kwargs) -> Policy``; raise ``KeyError`` (or ``LhBenchError``) for an unknown id."""
+
+_POOL_RESOLVER: PoolResolver | None = None
+_POOL_MODULE = "lh_bench.suite.pool"
+
+
+def register_pool_resolver(fn: PoolResolver | None) -> PoolResolver | None:
+    """Install ``fn(pool_id, **kwargs) -> Policy`` as the pool-id resolver (None removes it); returns the old one."""
+    global _POOL_RESOLVER
+    if fn is not None and not callable(fn):
+        raise TypeError("the pool resolver must be callable")
+    old, _POOL_RESOLVER = _POOL_RESOLVER, fn
+    return old
+
+
+def one_line(exc: BaseException) -> str:
+    """``ExcType: message`` collapsed to one line (the message's lines joined by ' | ')."""
+    msg = " | ".join(part.strip() for part in str(exc).splitlines() if part.strip())
+    return f"{type(exc).__name__}: {msg}" if msg else type(exc).__name__
+
+
+def _fail(spec: str, what: str) -> LhBenchError:
+    return LhBenchError(f"agent {spec!r}: {what}", 2)
+
+
+def _is_file_spec(target: str) -> bool:
+    return target.endswith(".py") or os.sep in target or (os.altsep is not None and os.altsep in target)
+
+
+def _import_file(spec: str, target: str):
+    path = Path(target).expanduser()
+    if not path.is_absolute():
+        path = Path.cwd() / path
+    if not path.is_file():
+        raise _fail(spec, f"file {target} not found")
+    digest = hashlib.sha1(str(path.resolve()).encode()).hexdigest()[:12]
+    mod_name = f"_lh_bench_agent_{path.stem}_{digest}"
+    if mod_name in sys.modules:
+        return sys.modules[mod_name]
+    mspec = importlib.util.spec_from_file_location(mod_name, path)
+    if mspec is None or mspec.loader is None:
+        raise _fail(spec, f"cannot load {target} as a Python module")
+    module = importlib.util.module_from_spec(mspec)
+    sys.modules[mod_name] = module  # dataclasses / pickling look the module up while it executes
+    # let the file import its siblings, as `python file.py` would
+    parent = str(path.parent)
+    if parent not in sys.path:
+        sys.path.append(parent)
+    try:
+        mspec.loader.exec_module(module)
+    except SyntaxError as exc:
+        del sys.modules[mod_name]
+        raise _fail(spec, f"syntax error in {exc.filename or target}, line {exc.lineno}: {exc.msg}") from exc
+    except Exception as exc:
+        del sys.modules[mod_name]
+        raise _fail(spec, f"importing {target} failed: {one_line(exc)}") from exc
+    return module
+
+
+def _import_dotted(spec: str, target: str):
+    cwd = os.getcwd()
+    if cwd not in sys.path and "" not in sys.path:
+        sys.path.append(cwd)  # `--agent mymodule:Agent` from the current directory, like `python -m`
+    try:
+        return importlib.import_module(target)
+    except ModuleNotFoundError as exc:
+        missing = exc.name or ""
+        if missing == target or target.startswith(missing + "."):
+            raise _fail(spec, f"module {target!r} not found (not on sys.path nor in {cwd})") from exc
+        raise _fail(spec, f"importing module {target!r} failed: {one_line(exc)}") from exc
+    except SyntaxError as exc:
+        raise _fail(spec, f"syntax error in {exc.filename or target}, line {exc.lineno}: {exc.msg}") from exc
+    except Exception as exc:
+        raise _fail(spec, f"importing module {target!r} failed: {one_line(exc)}") from exc
+
+
+def check_policy_object(spec: str, obj: Any) -> Policy:
+    """Return ``obj`` if it implements the protocol (``encoding`` in ENCODINGS, callable ``reset`` and ``act``)."""
+    missing = [name for name in ("encoding", "reset", "act") if not hasattr(obj, name)]
+    if missing:
+        raise _fail(spec, f"{type(obj).__name__} does not implement the Policy protocol: missing {', '.join(missing)}")
+    for name in ("reset", "act"):
+        if not callable(getattr(obj, name)):
+            raise _fail(spec, f"{type(obj).__name__}.{name} is not callable")
+    enc = obj.encoding
+    if not isinstance(enc, str) or enc not in ENCODINGS:
+        raise _fail(spec, f"unknown encoding {enc!r} (expected one of {', '.join(ENCODINGS)})")
+    return obj
+
+
+def _resolve_pool(spec: str, resolver: PoolResolver | None, kwargs: dict) -> Any:
+    fn = resolver or _POOL_RESOLVER
+    if fn is None:
+        try:
+            importlib.import_module(_POOL_MODULE)  # the pool module registers itself on import
+        except ModuleNotFoundError as exc:
+            if exc.name != _POOL_MODULE:
+                raise _fail(spec, f"importing {_POOL_MODULE} failed: {one_line(exc)}") from exc
+        fn = _POOL_RESOLVER
+    if fn is None:
+        raise _fail(spec, "not MODULE:CLASS or FILE.py:CLASS, and no pool resolver is registered to look up pool ids")
+    try:
+        return fn(spec, **kwargs)
+    except LhBenchError:
+        raise
+    except KeyError as exc:
+        raise _fail(spec, "unknown pool id") from exc
+    except Exception as exc:
+        raise _fail(spec, f"building the pool agent failed: {one_line(exc)}") from exc
+
+
+def load_policy(name: str, resolver: PoolResolver | None = None, **kwargs: Any) -> Policy:
+    """Build the policy named by ``name`` (see the module docstring); ``kwargs`` go to its constructor.
+
+    Raises :class:`LhBenchError` (exit code 2), one line, for: an empty spec, a missing module or file, a syntax
+    or import error inside it, a missing attribute, a constructor that raises, an object without
+    ``encoding``/``reset``/``act``, or an unknown encoding.
+    """
+    if not isinstance(name, str) or not name.strip():
+        raise LhBenchError(f"agent spec must be MODULE:CLASS, FILE.py:CLASS or a pool id, got {name!r}", 2)
+    spec = name.strip()
+    if ":" not in spec:
+        obj = _resolve_pool(spec, resolver, kwargs)
+        return check_policy_object(spec, obj)
+    target, _, attr = spec.rpartition(":")
+    if not target or not attr:
+        raise _fail(spec, "expected MODULE:CLASS or FILE.py:CLASS")
+    module = _import_file(spec, target) if _is_file_spec(target) else _import_dotted(spec, target)
+    if not hasattr(module, attr):
+        public = sorted(
+            n
+            for n, v in vars(module).items()
+            if isinstance(v, type) and not n.startswith("_") and v.__module__ == module.__name__
+        )
+        hint = f" (classes there: {', '.join(public)})" if public else ""
+        raise _fail(spec, f"{target} has no attribute {attr!r}{hint}")
+    factory = getattr(module, attr)
+    if not callable(factory):
+        raise _fail(spec, f"{attr!r} in {target} is a {type(factory).__name__} object, not a class or factory")
+    try:
+        obj = factory(**kwargs)
+    except Exception as exc:
+        raise _fail(spec, f"constructing {attr}({', '.join(kwargs)}) raised {one_line(exc)}") from exc
+    return check_policy_object(spec, obj)

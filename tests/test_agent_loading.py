@@ -1,0 +1,148 @@
+"""load_policy: every spec form, and one clear LhBenchError line (exit code 2) for every way of failing."""
+
+import sys
+import textwrap
+from pathlib import Path
+
+import bad_agents
+import pytest
+
+from lh_bench.errors import LhBenchError
+from lh_bench.harness import agent_loading
+from lh_bench.harness.agent_loading import load_policy, register_pool_resolver
+
+HERE = Path(__file__).resolve().parent
+BAD = HERE / "bad_agents.py"
+EXAMPLE = HERE.parent / "examples" / "random_agent.py"
+
+GOOD_SRC = textwrap.dedent(
+    """
+    import numpy as np
+
+    class Agent:
+        encoding = "hle"
+
+        def __init__(self, temperature=1.0):
+            self.temperature = temperature
+
+        def reset(self, batch_size, seed):
+            pass
+
+        def act(self, obs, legal, first):
+            return legal.argmax(axis=1)
+    """
+)
+
+
+def _error(spec, **kw) -> LhBenchError:
+    with pytest.raises(LhBenchError) as info:
+        load_policy(spec, **kw)
+    err = info.value
+    assert err.exit_code == 2
+    assert "\n" not in str(err), str(err)
+    assert repr(spec.strip())[1:-1] in str(err)  # names the spec
+    return err
+
+
+def test_file_spec_loads_the_example():
+    pol = load_policy(f"{EXAMPLE}:RandomAgent")
+    assert pol.encoding == "hle" and type(pol).__name__ == "RandomAgent"
+
+
+def test_relative_file_spec_and_kwargs(tmp_path, monkeypatch):
+    (tmp_path / "mine.py").write_text(GOOD_SRC)
+    monkeypatch.chdir(tmp_path)
+    pol = load_policy("mine.py:Agent", temperature=0.5)
+    assert pol.temperature == 0.5
+
+
+def test_dotted_module_from_the_current_directory(tmp_path, monkeypatch):
+    pkg = tmp_path / "lhb_test_pkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "agents.py").write_text(GOOD_SRC)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "path", [p for p in sys.path if p not in ("", str(tmp_path))])
+    monkeypatch.delitem(sys.modules, "lhb_test_pkg", raising=False)
+    pol = load_policy("lhb_test_pkg.agents:Agent")
+    assert type(pol).__name__ == "Agent"
+
+
+def test_bad_objects_are_rejected_with_their_reason():
+    for attr, phrase in bad_agents.LOAD_ERRORS.items():
+        err = _error(f"{BAD}:{attr}")
+        assert phrase in str(err), (attr, str(err))
+
+
+def test_missing_module_and_file():
+    err = _error("lhb_no_such_module_xyz:Agent")
+    assert "module 'lhb_no_such_module_xyz' not found" in str(err)
+    err = _error("does/not/exist.py:Agent")
+    assert "file does/not/exist.py not found" in str(err)
+
+
+def test_syntax_error_names_file_and_line(tmp_path):
+    f = tmp_path / "broken.py"
+    f.write_text("x = 1\ndef oops(:\n    pass\n")
+    err = _error(f"{f}:Agent")
+    assert "syntax error" in str(err) and "line 2" in str(err)
+
+
+def test_import_error_inside_module_is_not_reported_as_missing_module(tmp_path, monkeypatch):
+    (tmp_path / "needs_dep_mod.py").write_text("import lhb_definitely_missing_dep\n")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delitem(sys.modules, "needs_dep_mod", raising=False)
+    err = _error("needs_dep_mod:Agent")
+    assert "importing module 'needs_dep_mod' failed" in str(err)
+    assert "lhb_definitely_missing_dep" in str(err)
+    (tmp_path / "raises_mod.py").write_text("raise RuntimeError('bad config\\nmore')\n")
+    err = _error(f"{tmp_path / 'raises_mod.py'}:Agent")
+    assert "RuntimeError: bad config | more" in str(err)
+
+
+def test_malformed_specs():
+    for spec in ("", "   ", "mod:", ":Agent"):
+        with pytest.raises(LhBenchError) as info:
+            load_policy(spec)
+        assert info.value.exit_code == 2 and "\n" not in str(info.value)
+
+
+class _PoolAgent:
+    encoding = "sad"
+
+    def __init__(self, pool_id, **kw):
+        self.pool_id, self.kw = pool_id, kw
+
+    def reset(self, batch_size, seed):
+        pass
+
+    def act(self, obs, legal, first):
+        return legal.argmax(axis=1)
+
+
+def _resolver(pool_id, **kw):
+    if pool_id not in ("piers", "iggi"):
+        raise KeyError(pool_id)
+    return _PoolAgent(pool_id, **kw)
+
+
+def test_pool_ids_go_through_the_resolver_argument():
+    pol = load_policy("piers", resolver=_resolver, device="cpu")
+    assert pol.pool_id == "piers" and pol.kw == {"device": "cpu"}
+    err = _error("nobody", resolver=_resolver)
+    assert "unknown pool id" in str(err)
+
+
+def test_registered_pool_resolver(monkeypatch):
+    monkeypatch.setattr(agent_loading, "_POOL_RESOLVER", None)
+    monkeypatch.setattr(agent_loading, "_POOL_MODULE", "lh_bench.suite.lhb_no_such_pool_module")
+    err = _error("iggi")
+    assert "no pool resolver is registered" in str(err)
+    register_pool_resolver(_resolver)
+    assert load_policy("iggi").pool_id == "iggi"
+    assert register_pool_resolver(None) is _resolver
+
+
+def test_resolver_returning_a_non_policy_is_rejected():
+    err = _error("piers", resolver=lambda pool_id: object())
+    assert "missing encoding, reset, act" in str(err)
