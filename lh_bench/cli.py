@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 import traceback
 
 from . import __version__
 from .errors import LhBenchError
 
-COMMAND_MODULES: list[str] = ["check", "bench", "verify"]
+COMMAND_MODULES: list[str] = ["check", "bench", "verify", "validate", "tasks", "pool"]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -46,6 +47,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("lh-bench: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `lh-bench pool list | head`
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the flush at exit
+        return 0
     return int(code or 0)
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from numba import prange
 
-from .jit import batch_kernel, kernel
+from .jit import batch_kernel, kernel, num_chunks
 from .rules import DECK_SIZE, MOVE_DISCARD, MOVE_PLAY, MOVE_REVEAL_COLOR, MOVE_REVEAL_RANK
 
 # offset of rank r's thermometer inside a colour's 10-bit discard block
@@ -151,18 +151,23 @@ def encode_hle_game(s, g, observer, cfg, out):
 
 
 @kernel
+def encode_hle_range(s, cfg, out, lo, hi):
+    """Encode every seat of games ``lo..hi-1`` into ``out`` uint8[B, P, hle_dim]."""
+    for g in range(lo, hi):
+        for p in range(cfg[0]):
+            encode_hle_game(s, g, p, cfg, out[g, p])
+
+
+@kernel
 def encode_hle_serial(s, cfg, out):
     """Encode every seat of every game: ``out`` uint8[B, P, hle_dim]."""
-    P = cfg[0]
-    for g in range(s.deck.shape[0]):
-        for p in range(P):
-            encode_hle_game(s, g, p, cfg, out[g, p])
+    encode_hle_range(s, cfg, out, 0, s.deck.shape[0])
 
 
 @batch_kernel
 def encode_hle_parallel(s, cfg, out):
-    """``encode_hle_serial`` with games spread over threads."""
-    P = cfg[0]
-    for g in prange(s.deck.shape[0]):
-        for p in range(P):
-            encode_hle_game(s, g, p, cfg, out[g, p])
+    """``encode_hle_serial`` with chunks of games spread over threads."""
+    B = s.deck.shape[0]
+    n = num_chunks(B)
+    for c in prange(n):
+        encode_hle_range(s, cfg, out, c * B // n, (c + 1) * B // n)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
-from .jit import batch_kernel, kernel
+from .jit import batch_kernel, kernel, num_chunks
 from .rules import (
     COMPLETED_FIREWORKS,
     DECK_SIZE,
@@ -343,14 +343,22 @@ def step_game(s, g, actions_row, cfg):
 
 
 @kernel
+def step_range(s, actions, cfg, lo, hi):
+    """Step games ``lo..hi-1`` with ``actions`` int[B, P] (already validated)."""
+    for g in range(lo, hi):
+        step_game(s, g, actions[g], cfg)
+
+
+@kernel
 def step_serial(s, actions, cfg):
     """Step every game with ``actions`` int[B, P] (already validated)."""
-    for g in range(s.deck.shape[0]):
-        step_game(s, g, actions[g], cfg)
+    step_range(s, actions, cfg, 0, s.deck.shape[0])
 
 
 @batch_kernel
 def step_parallel(s, actions, cfg):
-    """``step_serial`` with the games spread over threads."""
-    for g in prange(s.deck.shape[0]):
-        step_game(s, g, actions[g], cfg)
+    """``step_serial`` with chunks of games spread over threads (see ``jit.num_chunks``)."""
+    B = s.deck.shape[0]
+    n = num_chunks(B)
+    for c in prange(n):
+        step_range(s, actions, cfg, c * B // n, (c + 1) * B // n)

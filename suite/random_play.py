@@ -11,7 +11,7 @@ import numpy as np
 from numba import prange
 
 from .encode_hle import encode_hle_game
-from .jit import batch_kernel, kernel
+from .jit import batch_kernel, kernel, num_chunks
 from .kernels import apply_move_game, deal_game, is_legal, shuffle_deck, splitmix64
 from .rules import RUNNING
 
@@ -49,24 +49,29 @@ def _play_one(s, g, cfg, rng, next_seed, encode, obs):
 
 
 @kernel
-def random_play_serial(s, cfg, rng, next_seed, iters, encode, obs):
-    """``iters`` random-legal steps of every game (see module docstring). Returns the number of games finished."""
+def random_play_range(s, cfg, rng, next_seed, iters, encode, obs, lo, hi):
+    """``iters`` random-legal steps of games ``lo..hi-1``; returns how many games finished."""
     finished = 0
-    for _ in range(iters):
-        for g in range(s.deck.shape[0]):
+    for g in range(lo, hi):
+        for _ in range(iters):
             _play_one(s, g, cfg, rng, next_seed, encode, obs)
             if s.status[g] != RUNNING:
                 finished += 1
     return finished
 
 
+@kernel
+def random_play_serial(s, cfg, rng, next_seed, iters, encode, obs):
+    """``iters`` random-legal steps of every game (see module docstring). Returns the number of games finished."""
+    return random_play_range(s, cfg, rng, next_seed, iters, encode, obs, 0, s.deck.shape[0])
+
+
 @batch_kernel
 def random_play_parallel(s, cfg, rng, next_seed, iters, encode, obs):
-    """``random_play_serial`` with games spread over threads (each game's sequence is the same)."""
+    """``random_play_serial`` with chunks of games spread over threads (each game's sequence is the same)."""
+    B = s.deck.shape[0]
+    n = num_chunks(B)
     finished = 0
-    for g in prange(s.deck.shape[0]):
-        for _ in range(iters):
-            _play_one(s, g, cfg, rng, next_seed, encode, obs)
-            if s.status[g] != RUNNING:
-                finished += 1
+    for c in prange(n):
+        finished += random_play_range(s, cfg, rng, next_seed, iters, encode, obs, c * B // n, (c + 1) * B // n)
     return finished

@@ -1,0 +1,214 @@
+"""``lh-bench pool``: list and show the partner pool, its cross-play matrix, statistics, heatmap and manifest."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from tabulate import tabulate
+
+from lh_bench.errors import LhBenchError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("pool", help="the partner pool: list, show, cp, stats, heatmap, manifest, train")
+    what = p.add_subparsers(dest="pool_what", metavar="WHAT", required=True)
+
+    q = what.add_parser("list", help="every agent with its family, method and self-play")
+    q.add_argument("--json", action="store_true")
+    q.set_defaults(func=cmd_list)
+
+    q = what.add_parser("show", help="one agent's manifest entry")
+    q.add_argument("id")
+    q.set_defaults(func=cmd_show)
+
+    q = what.add_parser("cp", help="compute the cross-play matrix (cached by content hash)")
+    q.add_argument("--games", type=int, default=500, help="games per pair (default 500)")
+    q.add_argument("--seed", type=int, default=0)
+    q.add_argument("--agents", nargs="+", help="pool ids (default: every agent)")
+    q.add_argument("--out", help="write the mean matrix to this CSV (s.e.m. to *_sem.csv)")
+    q.add_argument("--ship", action="store_true", help="write the default pool's shipped matrix in suite/data/")
+    q.add_argument("--no-cache", action="store_true")
+    q.add_argument("--quiet", action="store_true")
+    q.set_defaults(func=cmd_cp)
+
+    q = what.add_parser("stats", help="SP, Intra-CP and Inter-CP per agent and per group")
+    q.add_argument("--cp", help="CP matrix CSV (default: the shipped one)")
+    q.add_argument("--groups", default="family", help="family|method, or a CSV agent table like the paper's")
+    q.add_argument("--held-out", nargs="+", help="held-out ids for Inter-CP (default: all agents of other groups)")
+    q.add_argument("--agents", action="store_true", help="print the per-agent table too")
+    q.add_argument("--json", action="store_true")
+    q.set_defaults(func=cmd_stats)
+
+    q = what.add_parser("heatmap", help="PNG heatmap of a CP matrix ordered by group")
+    q.add_argument("--cp", help="CP matrix CSV (default: the shipped one)")
+    q.add_argument("--groups", default="family", help="family|method, or a CSV agent table like the paper's")
+    q.add_argument("--out", default="pool_cp.png")
+    q.set_defaults(func=cmd_heatmap)
+
+    q = what.add_parser("manifest", help="regenerate the pool manifest from the registry and the shipped matrix")
+    g = q.add_mutually_exclusive_group()
+    g.add_argument("--write", action="store_true", help="write suite/pool_manifest.yaml")
+    g.add_argument("--check", action="store_true", help="exit 1 if the shipped manifest is out of date")
+    q.set_defaults(func=cmd_manifest)
+
+    try:
+        from lh_bench.commands.pool_train import register_train
+    except ImportError:
+        pass
+    else:
+        register_train(what)
+
+
+def _pool():
+    from lh_bench.suite.pool import load_pool
+
+    return load_pool()
+
+
+def cmd_list(args) -> int:
+    pool = _pool()
+    rows = [a.to_dict() for a in pool.agents.values()]
+    if args.json:
+        print(json.dumps({"pool": pool.name, "version": pool.version, "agents": rows}, indent=2))
+        return 0
+    table = [
+        [a.id, a.kind, a.family, a.method, a.encoding, "" if a.self_play is None else f"{a.self_play:.2f}"]
+        for a in pool.agents.values()
+    ]
+    print(f"{pool.name} v{pool.version}: {len(table)} agents")
+    print(tabulate(table, headers=["id", "kind", "family", "method", "encoding", "self-play"]))
+    return 0
+
+
+def cmd_show(args) -> int:
+    import yaml
+
+    a = _pool().get(args.id)
+    print(yaml.safe_dump(a.to_dict(), sort_keys=False, width=120), end="")
+    return 0
+
+
+def cmd_cp(args) -> int:
+    from lh_bench.suite.crossplay import DEFAULT_CP_PATH, DEFAULT_SEM_PATH, compute_cp
+
+    pool = _pool()
+    if args.ship and args.agents:
+        raise LhBenchError("--ship computes the matrix of every pool agent; drop --agents")
+    m = compute_cp(pool, args.agents, args.games, args.seed, use_cache=not args.no_cache, quiet=args.quiet)
+    if args.ship:
+        DEFAULT_CP_PATH.parent.mkdir(parents=True, exist_ok=True)
+        m.to_csv(DEFAULT_CP_PATH, DEFAULT_SEM_PATH)
+        print(f"wrote {DEFAULT_CP_PATH} and {DEFAULT_SEM_PATH} ({len(m.ids)} agents, {m.games} games, key {m.key})")
+    if args.out:
+        out = args.out
+        m.to_csv(out, out[:-4] + "_sem.csv" if out.endswith(".csv") else out + ".sem.csv")
+        print(f"wrote {out}")
+    if not (args.ship or args.out):
+        n = len(m.ids)
+        print(f"cross-play of {n} agents, {m.games} games per pair, seed {m.seed}, key {m.key}")
+        if n <= 12:
+            print(tabulate(m.mean, headers=m.ids, showindex=m.ids, floatfmt=".2f"))
+        else:
+            print("(use --out FILE to write the matrix)")
+    return 0
+
+
+def _matrix_and_groups(cp_path, groups_arg):
+    from lh_bench.suite import cp_stats
+    from lh_bench.suite.crossplay import load_cp_csv, load_default_cp
+
+    m = load_cp_csv(cp_path) if cp_path else load_default_cp()
+    if groups_arg in ("family", "method"):
+        pool = _pool()
+        known = pool.groups(groups_arg)
+        missing = [i for i in m.ids if i not in known]
+        if missing:
+            raise LhBenchError(
+                f"{cp_path or 'the shipped matrix'}: agent(s) not in the pool: {', '.join(missing[:5])}; "
+                "give --groups AGENT_TABLE.csv for a foreign matrix"
+            )
+        groups = {i: known[i] for i in m.ids}
+    else:
+        table = cp_stats.load_agent_table(groups_arg)
+        groups = cp_stats.method_groups(table)
+        missing = [i for i in m.ids if i not in groups]
+        if missing:
+            raise LhBenchError(f"{groups_arg}: no entry for agent(s) {', '.join(missing[:5])}")
+    return m, groups
+
+
+def cmd_stats(args) -> int:
+    from lh_bench.suite import cp_stats
+
+    m, groups = _matrix_and_groups(args.cp, args.groups)
+    held = args.held_out
+    if held:
+        unknown = [h for h in held if h not in m.ids]
+        if unknown:
+            raise LhBenchError(f"--held-out: unknown agent(s) {', '.join(unknown)}")
+    per_group = cp_stats.group_cp(m.mean, m.ids, groups, held)
+    per_agent = cp_stats.agent_cp(m.mean, m.ids, groups, held)
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "groups": [g.__dict__ for g in per_group],
+                    "agents": [per_agent.row(i) for i in m.ids],
+                    "inter_cp_over": held or "agents of other groups",
+                },
+                indent=2,
+            )
+        )
+        return 0
+    over = f"the {len(held)} held-out agents" if held else "every agent of the other groups"
+    print(f"{len(m.ids)} agents in {len(per_group)} groups; Inter-CP over {over}")
+    print(
+        tabulate(
+            [[g.group, g.n, g.sp, g.intra, g.inter] for g in per_group],
+            headers=["group", "n", "SP", "Intra-CP", "Inter-CP"],
+            floatfmt=".2f",
+        )
+    )
+    sp = float(per_agent.sp.mean())
+    inter = float(sum(g.inter * g.n for g in per_group) / len(m.ids))
+    print(f"mean SP {sp:.2f}, mean Inter-CP {inter:.2f} ({100 * inter / sp:.0f}% of SP)")
+    if args.agents:
+        rows = [list(per_agent.row(i).values()) for i in m.ids]
+        print(tabulate(rows, headers=["id", "group", "SP", "Intra-CP", "Inter-CP"], floatfmt=".2f"))
+    return 0
+
+
+def cmd_heatmap(args) -> int:
+    from lh_bench.reports.heatmap import plot_cp_heatmap
+
+    m, groups = _matrix_and_groups(args.cp, args.groups)
+    path = plot_cp_heatmap(m.mean, m.ids, groups, args.out, title=f"cross-play, {len(m.ids)} agents")
+    print(f"wrote {path}")
+    return 0
+
+
+def cmd_manifest(args) -> int:
+    from lh_bench.suite.crossplay import DEFAULT_CP_PATH, load_default_cp
+    from lh_bench.suite.pool import MANIFEST_PATH, build_manifest, manifest_text
+
+    sp = None
+    if DEFAULT_CP_PATH.exists():
+        m = load_default_cp()
+        sp = {i: m.mean[k, k] for k, i in enumerate(m.ids)}
+    text = manifest_text(build_manifest(sp))
+    if args.write:
+        tmp = MANIFEST_PATH.with_name(MANIFEST_PATH.name + ".tmp")
+        tmp.write_text(text)
+        tmp.replace(MANIFEST_PATH)
+        print(f"wrote {MANIFEST_PATH}")
+        return 0
+    if args.check:
+        current = MANIFEST_PATH.read_text() if MANIFEST_PATH.exists() else ""
+        if current != text:
+            print(f"{MANIFEST_PATH} is out of date: run 'lh-bench pool manifest --write'", file=sys.stderr)
+            return 1
+        print(f"{MANIFEST_PATH} is up to date")
+        return 0
+    print(text, end="")
+    return 0

@@ -1,0 +1,211 @@
+"""``lh-bench tasks make``: write a task spec whose partners are derived from a cross-play matrix.
+
+The partners (and optional held-out agents) are chosen by the rules of :mod:`lh_bench.harness.task_derive` and
+written out explicitly; the derivation is recorded in a header comment and in ``derived_from``. The output is
+validated before it is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import shlex
+import sys
+from pathlib import Path
+
+import yaml
+
+from lh_bench.errors import LhBenchError
+
+PAPER_LEARNER = "iql_2p_210"
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser("tasks", help="make task specs", description="Make task specs.")
+    sub = parser.add_subparsers(dest="tasks_what", metavar="WHAT")
+    make = sub.add_parser(
+        "make",
+        help="derive easy/hard partners from a CP matrix and write a task YAML",
+        description="Derive partners from a cross-play matrix: 'easy' = the K candidates with the highest "
+        "symmetrised CP with the learner; 'hard' = greedy, far from the learner and from each other "
+        "(see lh_bench.harness.task_derive). Writes a valid task spec to stdout or --out.",
+    )
+    make.add_argument("--difficulty", required=True, choices=("easy", "hard"))
+    make.add_argument("--partners", required=True, type=int, metavar="K", help="number of partners (tasks)")
+    make.add_argument("--learner", default=PAPER_LEARNER, metavar="ID", help=f"learner id (default {PAPER_LEARNER})")
+    make.add_argument("--cp", metavar="FILE", help="CP matrix CSV, ids in header and first column (default: pool's)")
+    make.add_argument("--groups", metavar="FILE", help="agent table CSV (like paper_pool_agents.csv) for group names")
+    make.add_argument(
+        "--exclude",
+        nargs="+",
+        action="extend",
+        default=[],
+        metavar="ID_OR_GROUP",
+        help="agent ids, exact group names (e.g. VDN+OP) or has:TOKEN entries to leave out of the partners",
+    )
+    make.add_argument(
+        "--exclude-method-with",
+        default="",
+        metavar="TOKENS",
+        help="comma-separated method parts, e.g. 'sad,aux': leave out every agent whose method has one (= has:TOKEN)",
+    )
+    make.add_argument("--held-out", type=int, default=0, metavar="K2", help="also choose K2 held-out agents")
+    make.add_argument("--diversity-weight", type=float, default=None, metavar="W", help="hard rule weight in [0, 1]")
+    make.add_argument("--id", dest="task_id", metavar="ID", help="task id (default DIFFICULTY-K)")
+    make.add_argument("--encoding", default="sad", choices=("hle", "sad", "sad_greedy"), help="learner encoding")
+    make.add_argument("--out", metavar="FILE", help="write here instead of stdout")
+    make.add_argument("--force", action="store_true", help="overwrite --out if it exists")
+    make.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
+    make.set_defaults(func=run_make)
+    parser.set_defaults(func=lambda args: _usage(parser))
+
+
+def _usage(parser: argparse.ArgumentParser) -> int:
+    parser.print_help()
+    return 2
+
+
+def _command_line(args: argparse.Namespace) -> str:
+    parts = ["lh-bench", "tasks", "make", "--difficulty", args.difficulty, "--partners", str(args.partners)]
+    parts += ["--learner", args.learner]
+    for flag, value in (("--cp", args.cp), ("--groups", args.groups)):
+        if value:
+            parts += [flag, value]
+    if args.exclude:
+        parts += ["--exclude", *args.exclude]
+    if args.exclude_method_with:
+        parts += ["--exclude-method-with", args.exclude_method_with]
+    if args.held_out:
+        parts += ["--held-out", str(args.held_out)]
+    if args.diversity_weight is not None:
+        parts += ["--diversity-weight", repr(args.diversity_weight)]
+    return shlex.join(parts)
+
+
+def _matrix_and_groups(args: argparse.Namespace, pool) -> tuple:
+    from lh_bench.harness import task_derive, task_spec
+
+    try:
+        if args.cp:
+            M, ids = task_derive.load_cp_csv(args.cp)
+            cp_sha = hashlib.sha256(Path(args.cp).read_bytes()).hexdigest()
+        else:
+            try:
+                M, ids = task_spec.default_cp_matrix()
+            except LhBenchError as exc:
+                raise LhBenchError(f"no default CP matrix ({exc}): give --cp FILE", 2) from None
+            cp_sha = None
+        if args.groups:
+            groups = task_derive.load_groups_csv(args.groups)
+        else:
+            groups = pool.groups if not args.cp else None
+    except task_derive.DeriveError as exc:
+        raise LhBenchError(str(exc), 2) from None
+    return M, ids, groups, cp_sha
+
+
+def make_spec_text(args: argparse.Namespace) -> str:
+    """The YAML text of the derived task (validated); raises LhBenchError on bad input."""
+    from lh_bench.harness import task_derive, task_spec
+
+    if args.partners < 1:
+        raise LhBenchError(f"--partners must be >= 1, got {args.partners}", 2)
+    if args.held_out < 0:
+        raise LhBenchError(f"--held-out must be >= 0, got {args.held_out}", 2)
+    weight = task_derive.DEFAULT_DIVERSITY_WEIGHT if args.diversity_weight is None else args.diversity_weight
+    if not 0.0 <= weight <= 1.0:
+        raise LhBenchError(f"--diversity-weight must be in [0, 1], got {weight}", 2)
+    pool = task_spec.pool_info() if not (args.cp and args.groups) else task_spec.PoolInfo()
+    M, ids, groups, cp_sha = _matrix_and_groups(args, pool)
+    tokens = [t.strip() for t in args.exclude_method_with.split(",") if t.strip()]
+    exclude = list(args.exclude) + [f"has:{t.upper()}" for t in tokens]
+    try:
+        partners = task_derive.derive_partners(
+            M, ids, args.learner, args.difficulty, args.partners, exclude, groups, diversity_weight=weight
+        )
+        held_out = (
+            task_derive.derive_held_out(M, ids, args.learner, args.held_out, taken=partners, groups=groups)
+            if args.held_out
+            else []
+        )
+    except task_derive.DeriveError as exc:
+        raise LhBenchError(str(exc), 2) from None
+    S = task_derive.symmetrise(M)
+    li = ids.index(args.learner)
+    cp_of = {a: float(S[li, ids.index(a)]) for a in partners + held_out}
+    mean = task_derive.mean_cp(M, ids, args.learner, partners)
+
+    derived = {
+        "tool": "lh-bench tasks make",
+        "difficulty": args.difficulty,
+        "count": args.partners,
+        "learner": args.learner,
+        "exclude": exclude,
+        "cp": args.cp or "default",
+        "diversity_weight": weight,
+        "rule": task_spec.RULES[args.difficulty],
+        "mean_cp": round(mean, 4),
+    }
+    if cp_sha:
+        derived["cp_sha256"] = cp_sha
+    if args.groups:
+        derived["groups"] = args.groups
+    if args.held_out:
+        derived["held_out_count"] = args.held_out
+        derived["held_out_rule"] = "per group, alternately lowest/highest CP with the learner; groups round-robin"
+    doc = {
+        "id": args.task_id or f"{args.difficulty}-{args.partners}",
+        "version": 1,
+        "description": f"{args.difficulty} task: {args.partners} partners for {args.learner}, derived from CP",
+        "players": 2,
+        "scoring": dict(task_spec.DEFAULT_SCORING),
+        "encoding": args.encoding,
+        "learner": args.learner,
+        "partners": partners,
+        "held_out": held_out,
+        "evaluation": task_spec.DEFAULT_EVALUATION,
+        "seeds": task_spec.DEFAULT_SEEDS,
+        "budgets": None,  # filled below with the resolved presets
+        "derived_from": derived,
+    }
+    ev = task_spec.DEFAULT_EVALUATION
+    linked = {"eval_every": ev["eval_every"], "eval_games": ev["games"], "few_shot_updates": ev["few_shot"]["updates"]}
+    doc["budgets"] = {
+        name: {key: {**linked, **preset}[key] for key in task_spec.BUDGET_KEYS}
+        for name, preset in task_spec.DEFAULT_BUDGETS.items()
+    }
+
+    lines = [f"# Generated by: {_command_line(args)}", f"# {task_spec.RULES[args.difficulty]}"]
+    if args.difficulty == "hard":
+        lines.append(f"# w = {weight}")
+    lines.append("# task  partner                 CP with learner (symmetrised)")
+    lines += [f"#  {i + 1:>3}  {p:<24}{cp_of[p]:8.3f}" for i, p in enumerate(partners)]
+    lines.append(f"# mean {'':<24}{mean:8.3f}")
+    if held_out:
+        lines.append("# held out: " + ", ".join(f"{a} ({cp_of[a]:.2f})" for a in held_out))
+    text = "\n".join(lines) + "\n" + yaml.safe_dump(doc, sort_keys=False, default_flow_style=False, width=110)
+
+    known = pool.ids if pool.ids is not None else frozenset(ids)
+    label = args.out or "<stdout>"
+    base = Path(args.out).parent if args.out else Path(".")
+    errors = task_spec.validate_task_text(text, label=label, base_dir=base, known_agents=known)
+    if errors:
+        raise LhBenchError("generated spec is invalid: " + "; ".join(errors), 1)
+    return text
+
+
+def run_make(args: argparse.Namespace) -> int:
+    text = make_spec_text(args)
+    if not args.out:
+        sys.stdout.write(text)
+        return 0
+    out = Path(args.out)
+    if out.exists() and not args.force:
+        raise LhBenchError(f"{args.out} exists (use --force to overwrite)", 2)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise LhBenchError(f"cannot write {args.out}: {exc.strerror or exc}", 2) from None
+    print(f"wrote {args.out}: {len(text.splitlines())} lines", file=sys.stderr)
+    return 0

@@ -1,0 +1,200 @@
+"""The pool's cross-play (CP) matrix: mean score of every pair of agents on one fixed set of deals.
+
+``M[i, j]`` is the mean score of agent ``ids[i]`` playing with agent ``ids[j]`` (rows = the first agent, as
+in the paper's CSV). Every pair plays the same G games: deal seeds and seat assignment come from
+``deal_plan(games, seed)``; agent i takes seat ``seat_a[g]`` in game g. Seats are randomised per game, so the
+matrix is symmetric up to noise; each unordered pair is played once and mirrored, the diagonal is self-play.
+
+Results are cached by a content hash of (pool entries of the agents, games, seed, engine version) under
+``$LH_BENCH_CACHE`` (default ``~/.cache/lh-bench``), so a rerun is instant.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from lh_bench import __version__ as ENGINE_VERSION
+from lh_bench.errors import LhBenchError
+
+from . import cp_stats
+from .pool import SUITE_DIR, Pool
+
+DEFAULT_CP_PATH = SUITE_DIR / "data" / "default_cp.csv"
+DEFAULT_SEM_PATH = SUITE_DIR / "data" / "default_cp_sem.csv"
+DEFAULT_META_PATH = SUITE_DIR / "data" / "default_cp.json"
+
+
+@dataclass
+class CPMatrix:
+    """mean float64[N, N], sem float64[N, N] (standard error of the mean over games), ids list[str]."""
+
+    ids: list[str]
+    mean: np.ndarray
+    sem: np.ndarray
+    games: int
+    seed: int
+    key: str = ""
+
+    def to_csv(self, path: str | Path, sem_path: str | Path | None = None) -> None:
+        """Write mean (and s.e.m.) as CSV, ids in the header and first column, plus ``.json`` metadata."""
+        for p, m in ((path, self.mean), (sem_path, self.sem)):
+            if p:
+                rows = [",".join(["", *self.ids])]
+                rows += [",".join([i, *(f"{v:.4f}" for v in row)]) for i, row in zip(self.ids, m)]
+                _atomic_write(Path(p), "\n".join(rows) + "\n")
+        meta = {"games": self.games, "seed": self.seed, "key": self.key, "n": len(self.ids)}
+        _atomic_write(Path(path).with_suffix(".json"), json.dumps(meta, indent=2) + "\n")
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+    def sub(self, ids: list[str]) -> CPMatrix:
+        idx = [self.ids.index(i) for i in ids]
+        return CPMatrix(list(ids), self.mean[np.ix_(idx, idx)], self.sem[np.ix_(idx, idx)], self.games, self.seed)
+
+
+def deal_plan(games: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(deal seeds uint64[G], seat of the row agent int8[G]) — the same for every pair."""
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, 0x4C48])))
+    seeds = rng.integers(0, 2**63 - 1, size=games, dtype=np.int64).astype(np.uint64)
+    seat = rng.integers(0, 2, size=games).astype(np.int8)
+    return seeds, seat
+
+
+def cache_key(pool: Pool, ids: list[str], games: int, seed: int) -> str:
+    blob = json.dumps(
+        {"pool": pool.content_hash(ids), "ids": ids, "games": games, "seed": seed, "engine": ENGINE_VERSION},
+        sort_keys=True,
+    )
+    return hashlib.sha256(blob.encode()).hexdigest()[:24]
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get("LH_BENCH_CACHE", Path.home() / ".cache" / "lh-bench")) / "cp"
+
+
+class Progress:
+    """A one-line progress bar with ETA on stderr (silent when ``quiet``)."""
+
+    def __init__(self, total: int, label: str, quiet: bool = False):
+        self.total, self.label, self.quiet = total, label, quiet
+        self.done, self.t0, self.last = 0, time.perf_counter(), 0.0
+
+    def update(self, n: int) -> None:
+        self.done += n
+        dt = time.perf_counter() - self.t0
+        if self.quiet or (dt - self.last < 0.5 and self.done < self.total):
+            return
+        self.last = dt
+        frac = self.done / max(self.total, 1)
+        eta = dt / frac - dt if frac > 0 else float("nan")
+        bar = "#" * int(30 * frac)
+        sys.stderr.write(f"\r{self.label} [{bar:<30}] {self.done}/{self.total} {dt:5.0f}s elapsed, ETA {eta:5.0f}s")
+        if self.done >= self.total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _pair_scores_rule(pool: Pool, ids: list[str], pairs: np.ndarray, seeds, seat) -> np.ndarray:
+    from lh_bench.agents.rule_games import play_rule_matrix
+    from lh_bench.agents.rule_pool import get_rule_agent
+
+    specs = [get_rule_agent(i) for i in ids]
+    return play_rule_matrix(specs, pairs, seeds, seat)
+
+
+def _pair_scores_policies(pool: Pool, ids: list[str], pairs: np.ndarray, seeds, seat, device) -> np.ndarray:
+    from lh_bench.harness.evaluate import play_policy_games
+
+    out = np.zeros((len(pairs), len(seeds)), dtype=np.int8)
+    for k, (i, j) in enumerate(pairs):
+        pa, pb = pool.make_policy(ids[i], device=device), pool.make_policy(ids[j], device=device)
+        out[k] = play_policy_games(pa, pb, seeds, seat, names=(ids[i], ids[j]))
+    return out
+
+
+def compute_cp(
+    pool: Pool,
+    ids: list[str] | None = None,
+    games: int = 500,
+    seed: int = 0,
+    use_cache: bool = True,
+    quiet: bool = False,
+    device: str = "cpu",
+) -> CPMatrix:
+    """The CP matrix of ``ids`` (all pool agents by default) over ``games`` deals from ``seed``."""
+    ids = list(ids or pool.ids)
+    for i in ids:
+        pool.get(i)
+    if games < 1:
+        raise LhBenchError(f"games must be >= 1, got {games}")
+    key = cache_key(pool, ids, games, seed)
+    path = cache_dir() / f"{key}.npz"
+    if use_cache and path.exists():
+        z = np.load(path, allow_pickle=False)
+        return CPMatrix(ids, z["mean"], z["sem"], games, seed, key)
+    seeds, seat = deal_plan(games, seed)
+    n = len(ids)
+    iu, ju = np.triu_indices(n)
+    pairs = np.stack([iu, ju], axis=1)
+    is_rule = np.array([pool.get(i).kind == "rule" for i in ids])
+    rule_pairs = pairs[is_rule[pairs[:, 0]] & is_rule[pairs[:, 1]]]
+    other_pairs = pairs[~(is_rule[pairs[:, 0]] & is_rule[pairs[:, 1]])]
+    mean = np.zeros((n, n))
+    sem = np.zeros((n, n))
+    prog = Progress(len(pairs), f"cross-play {n}x{n}, {games} games/pair", quiet)
+
+    def store(block_pairs, scores):
+        m = scores.mean(axis=1)
+        s = scores.std(axis=1, ddof=1) / np.sqrt(games) if games > 1 else np.zeros(len(m))
+        for (i, j), mi, si in zip(block_pairs, m, s):
+            mean[i, j] = mean[j, i] = mi
+            sem[i, j] = sem[j, i] = si
+        prog.update(len(block_pairs))
+
+    chunk = max(1, len(rule_pairs) // 40)
+    for start in range(0, len(rule_pairs), chunk):
+        block = rule_pairs[start : start + chunk]
+        store(block, _pair_scores_rule(pool, ids, block, seeds, seat).astype(np.float64))
+    for start in range(0, len(other_pairs)):
+        block = other_pairs[start : start + 1]
+        store(block, _pair_scores_policies(pool, ids, block, seeds, seat, device).astype(np.float64))
+    result = CPMatrix(ids, mean, sem, games, seed, key)
+    if use_cache:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(".tmp.npz")
+        np.savez(tmp, mean=mean, sem=sem)
+        os.replace(tmp, path)
+    return result
+
+
+def load_cp_csv(path: str | Path, sem_path: str | Path | None = None) -> CPMatrix:
+    """A CP matrix from a CSV with agent ids in the header and the first column (the paper's format too), with
+    its s.e.m. matrix and a ``.json`` of metadata (games, seed, key) beside it when present."""
+    mean, ids = cp_stats.load_cp_csv(path)
+    sem = np.zeros_like(mean)
+    if sem_path and Path(sem_path).exists():
+        sem, sem_ids = cp_stats.load_cp_csv(sem_path)
+        if sem_ids != ids:
+            raise LhBenchError(f"{sem_path}: ids differ from those of {path}")
+    meta_path = Path(path).with_suffix(".json")
+    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
+    return CPMatrix(ids, mean, sem, int(meta.get("games", 0)), int(meta.get("seed", 0)), meta.get("key", ""))
+
+
+def load_default_cp() -> CPMatrix:
+    """The shipped matrix of the default pool."""
+    if not DEFAULT_CP_PATH.exists():
+        raise LhBenchError(f"{DEFAULT_CP_PATH}: the shipped CP matrix is missing (run 'lh-bench pool cp --ship')")
+    return load_cp_csv(DEFAULT_CP_PATH, DEFAULT_SEM_PATH)

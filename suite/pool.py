@@ -1,0 +1,210 @@
+"""The partner pool: a versioned manifest of every agent, and how to build a policy from an entry.
+
+The manifest (``suite/pool_manifest.yaml``) lists each agent with its id, kind (``rule`` or ``learned``), family
+or method, architecture, encoding, parameters or weights path with sha256, and its measured self-play score.
+It is generated from the rule-agent registry (``lh_bench.agents.rule_pool``), the learned agents' entries
+(``suite/pool_weights/learned.yaml``) and the shipped cross-play matrix by ``lh-bench pool manifest --write``;
+a test checks it is up to date.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import yaml
+
+from lh_bench.errors import LhBenchError
+
+POOL_NAME = "lh-bench-default"
+POOL_VERSION = 1
+SUITE_DIR = Path(__file__).resolve().parent
+MANIFEST_PATH = SUITE_DIR / "pool_manifest.yaml"
+LEARNED_PATH = SUITE_DIR / "pool_weights" / "learned.yaml"
+KINDS = ("rule", "learned")
+GROUP_KINDS = ("family", "method")
+
+
+@dataclass(frozen=True)
+class PoolAgent:
+    """One manifest entry.
+
+    ``params`` (rule agents) is the rule code and parameter list; ``weights``/``sha256`` (learned agents) point
+    to a file relative to ``suite/``. ``self_play`` is the mean self-play score on the shipped matrix's deals.
+    """
+
+    id: str
+    kind: str
+    family: str
+    method: str
+    architecture: str
+    encoding: str
+    description: str = ""
+    params: dict | None = None
+    weights: str | None = None
+    sha256: str | None = None
+    self_play: float | None = None
+    extra: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        d = {k: v for k, v in asdict(self).items() if v not in (None, {}, "")}
+        return d
+
+
+class Pool:
+    """The agents of one manifest, in manifest order."""
+
+    def __init__(self, name: str, version: int, agents: list[PoolAgent], path: Path | None = None):
+        self.name, self.version, self.path = name, version, path
+        self.agents: dict[str, PoolAgent] = {a.id: a for a in agents}
+
+    @property
+    def ids(self) -> list[str]:
+        return list(self.agents)
+
+    def __contains__(self, agent_id: str) -> bool:
+        return agent_id in self.agents
+
+    def get(self, agent_id: str) -> PoolAgent:
+        try:
+            return self.agents[agent_id]
+        except KeyError:
+            raise LhBenchError(f"unknown pool agent {agent_id!r} (see 'lh-bench pool list')") from None
+
+    def groups(self, kind: str = "family") -> dict[str, str]:
+        """id -> group name, grouping by ``family`` (convention family / training method) or ``method``."""
+        if kind not in GROUP_KINDS:
+            raise LhBenchError(f"groups must be one of {', '.join(GROUP_KINDS)}, got {kind!r}")
+        return {a.id: getattr(a, kind) for a in self.agents.values()}
+
+    def content_hash(self, ids: list[str] | None = None) -> str:
+        """sha256 over the pool version and the manifest entries of ``ids`` (all agents by default), minus the
+        measured self-play (which is derived from the matrix this hash keys)."""
+        entries = []
+        for i in ids or self.ids:
+            d = self.get(i).to_dict()
+            d.pop("self_play", None)
+            entries.append(d)
+        blob = json.dumps({"pool": self.name, "version": self.version, "agents": entries}, sort_keys=True)
+        return hashlib.sha256(blob.encode()).hexdigest()
+
+    def make_policy(self, agent_id: str, device: str = "cpu"):
+        """A fresh :class:`~lh_bench.harness.protocol.Policy` for the agent."""
+        a = self.get(agent_id)
+        if a.kind == "rule":
+            from lh_bench.agents.rule_policy import RuleBasedPolicy
+            from lh_bench.agents.rule_pool import get_rule_agent
+
+            return RuleBasedPolicy(get_rule_agent(a.id))
+        from lh_bench.agents.r2d2_agent import load_r2d2_policy
+
+        return load_r2d2_policy(SUITE_DIR / a.weights, a.sha256, device=device)
+
+
+def _agent_from_dict(d: dict, where: str) -> PoolAgent:
+    if not isinstance(d, dict):
+        raise LhBenchError(f"{where}: expected a mapping")
+    missing = [k for k in ("id", "kind", "family", "method", "architecture", "encoding") if k not in d]
+    if missing:
+        raise LhBenchError(f"{where}: missing field(s) {', '.join(missing)}")
+    if d["kind"] not in KINDS:
+        raise LhBenchError(f"{where}.kind: expected one of {', '.join(KINDS)}, got {d['kind']!r}")
+    if d["kind"] == "learned" and (not d.get("weights") or not d.get("sha256")):
+        raise LhBenchError(f"{where}: a learned agent needs weights and sha256")
+    known = set(PoolAgent.__dataclass_fields__)
+    extra = {k: v for k, v in d.items() if k not in known}
+    return PoolAgent(**{k: v for k, v in d.items() if k in known and k != "extra"}, extra=extra)
+
+
+def load_pool(path: str | Path | None = None) -> Pool:
+    """Read a pool manifest (``yaml.safe_load``); errors name the file and the entry."""
+    path = Path(path) if path else MANIFEST_PATH
+    try:
+        data = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise LhBenchError(f"{path}: pool manifest not found") from None
+    except yaml.YAMLError as exc:
+        raise LhBenchError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("agents"), list):
+        raise LhBenchError(f"{path}: expected a mapping with an 'agents' list")
+    agents = [_agent_from_dict(d, f"{path}: agents[{i}]") for i, d in enumerate(data["agents"])]
+    ids = [a.id for a in agents]
+    dup = sorted({i for i in ids if ids.count(i) > 1})
+    if dup:
+        raise LhBenchError(f"{path}: duplicate agent id(s) {', '.join(dup)}")
+    return Pool(str(data.get("pool", POOL_NAME)), int(data.get("version", 0)), agents, path)
+
+
+def sha256_file(path: str | Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def registry_entries() -> list[PoolAgent]:
+    """Manifest entries of the rule-based agents (from the registry) and of the shipped learned agents."""
+    from lh_bench.agents.rule_pool import RULE_AGENTS
+
+    out = []
+    for spec in RULE_AGENTS.values():
+        out.append(
+            PoolAgent(
+                id=spec.id,
+                kind="rule",
+                family=spec.family,
+                method="rule-based",
+                architecture="production rules (numba)",
+                encoding="hle",
+                description=spec.description,
+                params={"code": int(spec.code), "values": [float(v) for v in spec.params]},
+            )
+        )
+    if LEARNED_PATH.exists():
+        learned = yaml.safe_load(LEARNED_PATH.read_text()) or {}
+        for i, d in enumerate(learned.get("agents", [])):
+            a = _agent_from_dict(dict(d), f"{LEARNED_PATH}: agents[{i}]")
+            actual = sha256_file(SUITE_DIR / a.weights)
+            if actual != a.sha256:
+                raise LhBenchError(f"{LEARNED_PATH}: agents[{i}] ({a.id}): sha256 of {a.weights} is {actual}")
+            out.append(a)
+    return out
+
+
+def build_manifest(self_play: dict[str, float] | None = None) -> dict:
+    """The manifest as a dict, with self-play scores taken from ``self_play`` (id -> mean) when given."""
+    agents = []
+    for a in registry_entries():
+        d = a.to_dict()
+        extra = d.pop("extra", {})
+        if self_play and a.id in self_play:
+            d["self_play"] = round(float(self_play[a.id]), 4)
+        agents.append({**d, **extra})
+    return {"pool": POOL_NAME, "version": POOL_VERSION, "players": 2, "agents": agents}
+
+
+def manifest_text(manifest: dict) -> str:
+    head = (
+        "# The lh-bench default partner pool. Generated by `lh-bench pool manifest --write`; do not edit by hand.\n"
+        "# self_play: mean self-play score on the deals of the shipped cross-play matrix (suite/data/).\n"
+    )
+    return head + yaml.safe_dump(manifest, sort_keys=False, width=120)
+
+
+def _pool_resolver(agent_id: str, **kwargs):
+    pool = load_pool()
+    if agent_id not in pool:
+        raise KeyError(agent_id)
+    return pool.make_policy(agent_id, **kwargs)
+
+
+def _register() -> None:
+    from lh_bench.harness.agent_loading import register_pool_resolver
+
+    register_pool_resolver(_pool_resolver)
+
+
+_register()
