@@ -54,8 +54,9 @@ def register(sub) -> None:
 
     try:
         from lh_bench.commands.pool_train import register_train
-    except ImportError:
-        pass
+    except ModuleNotFoundError as exc:  # the R2D2 trainer is optional until it ships
+        if exc.name != "lh_bench.commands.pool_train":
+            raise
     else:
         register_train(what)
 
