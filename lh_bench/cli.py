@@ -15,7 +15,7 @@ import traceback
 from . import __version__
 from .errors import LhBenchError
 
-COMMAND_MODULES: list[str] = ["check", "bench", "verify", "validate", "tasks", "pool"]
+COMMAND_MODULES: list[str] = ["check", "bench", "verify", "validate", "tasks", "pool", "rule_agents", "run"]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -118,11 +118,26 @@ def _agent_from_dict(d: dict, where: str) -> PoolAgent:
     return PoolAgent(**{k: v for k, v in d.items() if k in known and k != "extra"}, extra=extra)
 
 
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_CACHE: dict[tuple[str, int, int], Pool] = {}
+
+
 def load_pool(path: str | Path | None = None) -> Pool:
-    """Read a pool manifest (``yaml.safe_load``); errors name the file and the entry."""
+    """Read a pool manifest (safe YAML loading, cached per file version); errors name the file and the entry."""
     path = Path(path) if path else MANIFEST_PATH
     try:
-        data = yaml.safe_load(path.read_text())
+        st = path.stat()
+    except FileNotFoundError:
+        raise LhBenchError(f"{path}: pool manifest not found") from None
+    key = (str(path.resolve()), st.st_mtime_ns, st.st_size)
+    if key not in _CACHE:
+        _CACHE[key] = _read_pool(path)
+    return _CACHE[key]
+
+
+def _read_pool(path: Path) -> Pool:
+    try:
+        data = yaml.load(path.read_text(), Loader=_SAFE_LOADER)  # noqa: S506 - a safe loader
     except FileNotFoundError:
         raise LhBenchError(f"{path}: pool manifest not found") from None
     except yaml.YAMLError as exc:

@@ -74,6 +74,16 @@ agents:
   params:
     code: 6
     values: []
+- id: van-den-bergh-port
+  kind: rule
+  family: walton-rivers
+  method: rule-based
+  architecture: production rules (numba)
+  encoding: hle
+  description: Van den Bergh as the HLE port plays it (no most-information hints)
+  params:
+    code: 7
+    values: []
 - id: col-new-01
   kind: rule
   family: col-new
