@@ -42,6 +42,7 @@ class CPMatrix:
     games: int
     seed: int
     key: str = ""
+    agent_hashes: dict[str, str] | None = None  # id -> Pool.content_hash([id]) of the agents that were played
 
     def to_csv(self, path: str | Path, sem_path: str | Path | None = None) -> None:
         """Write mean (and s.e.m.) as CSV, ids in the header and first column, plus ``.json`` metadata."""
@@ -50,18 +51,24 @@ class CPMatrix:
                 rows = [",".join(["", *self.ids])]
                 rows += [",".join([i, *(f"{v:.4f}" for v in row)]) for i, row in zip(self.ids, m)]
                 _atomic_write(Path(p), "\n".join(rows) + "\n")
-        meta = {"games": self.games, "seed": self.seed, "key": self.key, "n": len(self.ids)}
+        meta = {
+            "games": self.games,
+            "seed": self.seed,
+            "key": self.key,
+            "n": len(self.ids),
+            "agent_hashes": self.agent_hashes or {},
+        }
         _atomic_write(Path(path).with_suffix(".json"), json.dumps(meta, indent=2) + "\n")
+
+    def sub(self, ids: list[str]) -> CPMatrix:
+        idx = [self.ids.index(i) for i in ids]
+        return CPMatrix(list(ids), self.mean[np.ix_(idx, idx)], self.sem[np.ix_(idx, idx)], self.games, self.seed)
 
 
 def _atomic_write(path: Path, text: str) -> None:
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(text)
     os.replace(tmp, path)
-
-    def sub(self, ids: list[str]) -> CPMatrix:
-        idx = [self.ids.index(i) for i in ids]
-        return CPMatrix(list(ids), self.mean[np.ix_(idx, idx)], self.sem[np.ix_(idx, idx)], self.games, self.seed)
 
 
 def deal_plan(games: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -132,8 +139,13 @@ def compute_cp(
     use_cache: bool = True,
     quiet: bool = False,
     device: str = "cpu",
+    reuse: CPMatrix | None = None,
 ) -> CPMatrix:
-    """The CP matrix of ``ids`` (all pool agents by default) over ``games`` deals from ``seed``."""
+    """The CP matrix of ``ids`` (all pool agents by default) over ``games`` deals from ``seed``.
+
+    ``reuse``: an earlier matrix (e.g. the shipped one); pairs whose two agents it played with identical manifest
+    entries, on the same games and seed, are copied from it instead of replayed (they would come out the same).
+    """
     ids = list(ids or pool.ids)
     for i in ids:
         pool.get(i)
@@ -143,16 +155,25 @@ def compute_cp(
     path = cache_dir() / f"{key}.npz"
     if use_cache and path.exists():
         z = np.load(path, allow_pickle=False)
-        return CPMatrix(ids, z["mean"], z["sem"], games, seed, key)
+        return CPMatrix(ids, z["mean"], z["sem"], games, seed, key, {i: pool.content_hash([i]) for i in ids})
     seeds, seat = deal_plan(games, seed)
     n = len(ids)
+    hashes = {i: pool.content_hash([i]) for i in ids}
+    mean = np.zeros((n, n))
+    sem = np.zeros((n, n))
     iu, ju = np.triu_indices(n)
     pairs = np.stack([iu, ju], axis=1)
+    if reuse is not None and reuse.agent_hashes and (reuse.games, reuse.seed) == (games, seed):
+        same = np.array([reuse.agent_hashes.get(i) == hashes[i] for i in ids])
+        old = np.array([reuse.ids.index(i) if s else -1 for i, s in zip(ids, same)])
+        known = same[pairs[:, 0]] & same[pairs[:, 1]]
+        for i, j in pairs[known]:
+            mean[i, j] = mean[j, i] = reuse.mean[old[i], old[j]]
+            sem[i, j] = sem[j, i] = reuse.sem[old[i], old[j]]
+        pairs = pairs[~known]
     is_rule = np.array([pool.get(i).kind == "rule" for i in ids])
     rule_pairs = pairs[is_rule[pairs[:, 0]] & is_rule[pairs[:, 1]]]
     other_pairs = pairs[~(is_rule[pairs[:, 0]] & is_rule[pairs[:, 1]])]
-    mean = np.zeros((n, n))
-    sem = np.zeros((n, n))
     prog = Progress(len(pairs), f"cross-play {n}x{n}, {games} games/pair", quiet)
 
     def store(block_pairs, scores):
@@ -170,7 +191,7 @@ def compute_cp(
     for start in range(0, len(other_pairs)):
         block = other_pairs[start : start + 1]
         store(block, _pair_scores_policies(pool, ids, block, seeds, seat, device).astype(np.float64))
-    result = CPMatrix(ids, mean, sem, games, seed, key)
+    result = CPMatrix(ids, mean, sem, games, seed, key, hashes)
     if use_cache:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(".tmp.npz")
@@ -190,7 +211,15 @@ def load_cp_csv(path: str | Path, sem_path: str | Path | None = None) -> CPMatri
             raise LhBenchError(f"{sem_path}: ids differ from those of {path}")
     meta_path = Path(path).with_suffix(".json")
     meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
-    return CPMatrix(ids, mean, sem, int(meta.get("games", 0)), int(meta.get("seed", 0)), meta.get("key", ""))
+    return CPMatrix(
+        ids,
+        mean,
+        sem,
+        int(meta.get("games", 0)),
+        int(meta.get("seed", 0)),
+        meta.get("key", ""),
+        meta.get("agent_hashes") or None,
+    )
 
 
 def load_default_cp() -> CPMatrix:

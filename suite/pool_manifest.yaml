@@ -14,6 +14,7 @@ agents:
   params:
     code: 0
     values: []
+  self_play: 0.0
 - id: internal
   kind: rule
   family: walton-rivers
@@ -24,6 +25,7 @@ agents:
   params:
     code: 1
     values: []
+  self_play: 11.3
 - id: outer
   kind: rule
   family: walton-rivers
@@ -34,6 +36,7 @@ agents:
   params:
     code: 2
     values: []
+  self_play: 14.558
 - id: iggi
   kind: rule
   family: walton-rivers
@@ -44,6 +47,7 @@ agents:
   params:
     code: 3
     values: []
+  self_play: 17.188
 - id: piers
   kind: rule
   family: walton-rivers
@@ -54,6 +58,7 @@ agents:
   params:
     code: 4
     values: []
+  self_play: 16.476
 - id: van-den-bergh
   kind: rule
   family: walton-rivers
@@ -64,6 +69,7 @@ agents:
   params:
     code: 5
     values: []
+  self_play: 14.412
 - id: flawed
   kind: rule
   family: walton-rivers
@@ -74,6 +80,7 @@ agents:
   params:
     code: 6
     values: []
+  self_play: 0.0
 - id: van-den-bergh-port
   kind: rule
   family: walton-rivers
@@ -84,6 +91,7 @@ agents:
   params:
     code: 7
     values: []
+  self_play: 15.086
 - id: col-new-01
   kind: rule
   family: col-new
@@ -103,6 +111,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 20.55
 - id: col-new-02
   kind: rule
   family: col-new
@@ -122,6 +131,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 19.24
 - id: col-new-03
   kind: rule
   family: col-new
@@ -141,6 +151,7 @@ agents:
     - 6.0
     - 1.0
     - 0.0
+  self_play: 21.136
 - id: col-new-04
   kind: rule
   family: col-new
@@ -160,6 +171,7 @@ agents:
     - 4.0
     - 1.0
     - 1.0
+  self_play: 21.108
 - id: col-new-05
   kind: rule
   family: col-new
@@ -179,6 +191,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 19.114
 - id: col-new-06
   kind: rule
   family: col-new
@@ -198,6 +211,7 @@ agents:
     - 5.0
     - 1.0
     - 0.0
+  self_play: 20.874
 - id: col-new-07
   kind: rule
   family: col-new
@@ -217,6 +231,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 20.74
 - id: col-old-01
   kind: rule
   family: col-old
@@ -236,6 +251,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 13.984
 - id: col-old-02
   kind: rule
   family: col-old
@@ -255,6 +271,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 14.384
 - id: col-old-03
   kind: rule
   family: col-old
@@ -274,6 +291,7 @@ agents:
     - 6.0
     - 1.0
     - 0.0
+  self_play: 14.236
 - id: col-old-04
   kind: rule
   family: col-old
@@ -293,6 +311,7 @@ agents:
     - 4.0
     - 1.0
     - 1.0
+  self_play: 15.436
 - id: col-old-05
   kind: rule
   family: col-old
@@ -312,6 +331,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 13.884
 - id: col-old-06
   kind: rule
   family: col-old
@@ -331,6 +351,7 @@ agents:
     - 5.0
     - 1.0
     - 0.0
+  self_play: 13.898
 - id: col-old-07
   kind: rule
   family: col-old
@@ -350,6 +371,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 15.418
 - id: rank-new-01
   kind: rule
   family: rank-new
@@ -369,6 +391,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 21.344
 - id: rank-new-02
   kind: rule
   family: rank-new
@@ -388,6 +411,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 20.816
 - id: rank-new-03
   kind: rule
   family: rank-new
@@ -407,6 +431,7 @@ agents:
     - 6.0
     - 1.0
     - 0.0
+  self_play: 21.74
 - id: rank-new-04
   kind: rule
   family: rank-new
@@ -426,6 +451,7 @@ agents:
     - 4.0
     - 1.0
     - 1.0
+  self_play: 21.578
 - id: rank-new-05
   kind: rule
   family: rank-new
@@ -445,6 +471,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 19.756
 - id: rank-new-06
   kind: rule
   family: rank-new
@@ -464,6 +491,7 @@ agents:
     - 5.0
     - 1.0
     - 0.0
+  self_play: 20.64
 - id: rank-new-07
   kind: rule
   family: rank-new
@@ -483,6 +511,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 21.404
 - id: rank-old-01
   kind: rule
   family: rank-old
@@ -502,6 +531,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 18.846
 - id: rank-old-02
   kind: rule
   family: rank-old
@@ -521,6 +551,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 18.442
 - id: rank-old-03
   kind: rule
   family: rank-old
@@ -540,6 +571,7 @@ agents:
     - 6.0
     - 1.0
     - 0.0
+  self_play: 19.622
 - id: rank-old-04
   kind: rule
   family: rank-old
@@ -559,6 +591,7 @@ agents:
     - 4.0
     - 1.0
     - 1.0
+  self_play: 19.612
 - id: rank-old-05
   kind: rule
   family: rank-old
@@ -578,6 +611,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 17.804
 - id: rank-old-06
   kind: rule
   family: rank-old
@@ -597,6 +631,7 @@ agents:
     - 5.0
     - 1.0
     - 0.0
+  self_play: 18.562
 - id: rank-old-07
   kind: rule
   family: rank-old
@@ -616,6 +651,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 18.896
 - id: mix-cnro-01
   kind: rule
   family: mix-cnro
@@ -635,6 +671,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 21.566
 - id: mix-cnro-02
   kind: rule
   family: mix-cnro
@@ -654,6 +691,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 21.102
 - id: mix-cnro-03
   kind: rule
   family: mix-cnro
@@ -673,6 +711,7 @@ agents:
     - 6.0
     - 1.0
     - 0.0
+  self_play: 22.006
 - id: mix-cnro-04
   kind: rule
   family: mix-cnro
@@ -692,6 +731,7 @@ agents:
     - 4.0
     - 1.0
     - 1.0
+  self_play: 21.734
 - id: mix-cnro-05
   kind: rule
   family: mix-cnro
@@ -711,6 +751,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 20.532
 - id: mix-cnro-06
   kind: rule
   family: mix-cnro
@@ -730,6 +771,7 @@ agents:
     - 5.0
     - 1.0
     - 0.0
+  self_play: 21.782
 - id: mix-cnro-07
   kind: rule
   family: mix-cnro
@@ -749,6 +791,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 21.5
 - id: mix-corn-01
   kind: rule
   family: mix-corn
@@ -768,6 +811,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 22.116
 - id: mix-corn-02
   kind: rule
   family: mix-corn
@@ -787,6 +831,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 21.938
 - id: mix-corn-03
   kind: rule
   family: mix-corn
@@ -806,6 +851,7 @@ agents:
     - 6.0
     - 1.0
     - 0.0
+  self_play: 22.348
 - id: mix-corn-04
   kind: rule
   family: mix-corn
@@ -825,6 +871,7 @@ agents:
     - 4.0
     - 1.0
     - 1.0
+  self_play: 22.336
 - id: mix-corn-05
   kind: rule
   family: mix-corn
@@ -844,6 +891,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 21.456
 - id: mix-corn-06
   kind: rule
   family: mix-corn
@@ -863,6 +911,7 @@ agents:
     - 5.0
     - 1.0
     - 0.0
+  self_play: 21.638
 - id: mix-corn-07
   kind: rule
   family: mix-corn
@@ -882,6 +931,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 22.156
 - id: pos-col-01
   kind: rule
   family: pos-col
@@ -901,6 +951,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 19.904
 - id: pos-col-02
   kind: rule
   family: pos-col
@@ -920,6 +971,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 18.846
 - id: pos-col-03
   kind: rule
   family: pos-col
@@ -939,6 +991,7 @@ agents:
     - 6.0
     - 1.0
     - 0.0
+  self_play: 20.314
 - id: pos-col-04
   kind: rule
   family: pos-col
@@ -958,6 +1011,7 @@ agents:
     - 4.0
     - 1.0
     - 1.0
+  self_play: 20.538
 - id: pos-col-05
   kind: rule
   family: pos-col
@@ -977,6 +1031,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 19.354
 - id: pos-col-06
   kind: rule
   family: pos-col
@@ -996,6 +1051,7 @@ agents:
     - 5.0
     - 1.0
     - 0.0
+  self_play: 19.822
 - id: pos-col-07
   kind: rule
   family: pos-col
@@ -1015,6 +1071,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 20.234
 - id: pos-rank-01
   kind: rule
   family: pos-rank
@@ -1034,6 +1091,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 20.564
 - id: pos-rank-02
   kind: rule
   family: pos-rank
@@ -1053,6 +1111,7 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 19.002
 - id: pos-rank-03
   kind: rule
   family: pos-rank
@@ -1072,6 +1131,7 @@ agents:
     - 6.0
     - 1.0
     - 0.0
+  self_play: 21.066
 - id: pos-rank-04
   kind: rule
   family: pos-rank
@@ -1091,6 +1151,7 @@ agents:
     - 4.0
     - 1.0
     - 1.0
+  self_play: 21.09
 - id: pos-rank-05
   kind: rule
   family: pos-rank
@@ -1110,6 +1171,7 @@ agents:
     - 9.0
     - 0.0
     - 0.0
+  self_play: 18.844
 - id: pos-rank-06
   kind: rule
   family: pos-rank
@@ -1129,6 +1191,7 @@ agents:
     - 5.0
     - 1.0
     - 0.0
+  self_play: 19.246
 - id: pos-rank-07
   kind: rule
   family: pos-rank
@@ -1148,3 +1211,4 @@ agents:
     - 9.0
     - 1.0
     - 1.0
+  self_play: 20.516

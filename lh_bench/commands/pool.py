@@ -96,7 +96,14 @@ def cmd_cp(args) -> int:
     pool = _pool()
     if args.ship and args.agents:
         raise LhBenchError("--ship computes the matrix of every pool agent; drop --agents")
-    m = compute_cp(pool, args.agents, args.games, args.seed, use_cache=not args.no_cache, quiet=args.quiet)
+    reuse = None
+    if args.ship and DEFAULT_CP_PATH.exists():
+        from lh_bench.suite.crossplay import load_default_cp
+
+        reuse = load_default_cp()
+    m = compute_cp(
+        pool, args.agents, args.games, args.seed, use_cache=not args.no_cache, quiet=args.quiet, reuse=reuse
+    )
     if args.ship:
         DEFAULT_CP_PATH.parent.mkdir(parents=True, exist_ok=True)
         m.to_csv(DEFAULT_CP_PATH, DEFAULT_SEM_PATH)

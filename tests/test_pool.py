@@ -1,0 +1,114 @@
+"""The shipped pool: manifest up to date, counts and cross-play structure, bit-for-bit reproducible matrix."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lh_bench.cli import main
+from lh_bench.errors import LhBenchError
+from lh_bench.suite import cp_stats
+from lh_bench.suite.crossplay import compute_cp, deal_plan, load_default_cp
+from lh_bench.suite.pool import load_pool
+
+
+@pytest.fixture(scope="module")
+def pool():
+    return load_pool()
+
+
+@pytest.fixture(scope="module")
+def cp():
+    return load_default_cp()
+
+
+def test_manifest_is_up_to_date(capsys):
+    assert main(["pool", "manifest", "--check"]) == 0, capsys.readouterr().err
+
+
+def test_manifest_lists_every_agent_of_the_shipped_matrix(pool, cp):
+    assert cp.ids == pool.ids
+    for k, agent_id in enumerate(cp.ids):
+        a = pool.get(agent_id)
+        assert a.self_play == pytest.approx(cp.mean[k, k], abs=1e-4)
+        assert a.encoding in ("hle", "sad", "sad_greedy")
+
+
+def test_pool_has_at_least_60_rule_agents_in_8_families_most_competent(pool, cp):
+    rule = [a for a in pool.agents.values() if a.kind == "rule"]
+    families = {a.family for a in rule}
+    assert len(rule) >= 60 and len(families) >= 8
+    sp = {i: cp.mean[k, k] for k, i in enumerate(cp.ids)}
+    competent = [a.id for a in rule if sp[a.id] >= 12]
+    assert len(competent) > len(rule) / 2
+
+
+def test_cross_family_play_is_at_most_70_percent_of_self_play(pool, cp):
+    fam = [pool.get(i).family for i in cp.ids]
+    per = cp_stats.agent_cp(cp.mean, cp.ids, fam)  # no held-out list: Inter-CP over every other family
+    sp, inter, intra = per.sp.mean(), np.nanmean(per.inter), np.nanmean(per.intra)
+    assert inter <= 0.7 * sp, (inter, sp)
+    assert intra > inter, "members of a family should play better together than across families"
+
+
+def test_shipped_matrix_reproduces_bit_for_bit(pool, cp, tmp_path, monkeypatch):
+    monkeypatch.setenv("LH_BENCH_CACHE", str(tmp_path))
+    ids = [cp.ids[i] for i in (1, 4, 9, 30, len(cp.ids) - 1)]
+    sub = cp.sub(ids)
+    again = compute_cp(pool, ids, games=cp.games, seed=cp.seed, use_cache=False, quiet=True)
+    assert np.array_equal(np.round(again.mean, 4), sub.mean)
+    assert np.array_equal(np.round(again.sem, 4), sub.sem)
+
+
+def test_cp_is_cached_by_content_hash(pool, tmp_path, monkeypatch):
+    monkeypatch.setenv("LH_BENCH_CACHE", str(tmp_path))
+    ids = pool.ids[1:4]
+    first = compute_cp(pool, ids, games=20, seed=3, quiet=True)
+    files = list((tmp_path / "cp").glob("*.npz"))
+    assert len(files) == 1 and first.key in files[0].name
+    second = compute_cp(pool, ids, games=20, seed=3, quiet=True)
+    assert np.array_equal(first.mean, second.mean)
+    other = compute_cp(pool, ids, games=20, seed=4, quiet=True)
+    assert other.key != first.key and len(list((tmp_path / "cp").glob("*.npz"))) == 2
+
+
+def test_deal_plan_is_fixed_and_balanced():
+    seeds, seat = deal_plan(1000, 0)
+    seeds2, seat2 = deal_plan(1000, 0)
+    assert np.array_equal(seeds, seeds2) and np.array_equal(seat, seat2)
+    assert 400 < seat.sum() < 600
+    assert not np.array_equal(deal_plan(1000, 1)[0], seeds)
+
+
+def test_unknown_agent_is_one_clear_error(pool, capsys):
+    with pytest.raises(LhBenchError, match="unknown pool agent 'piers-x'"):
+        pool.get("piers-x")
+    assert main(["pool", "show", "piers-x"]) == 2
+    assert "unknown pool agent 'piers-x'" in capsys.readouterr().err
+
+
+def test_pool_cli_list_show_stats_heatmap(tmp_path, capsys):
+    assert main(["pool", "list"]) == 0
+    out = capsys.readouterr().out
+    assert "piers" in out and "walton-rivers" in out
+    assert main(["pool", "show", "piers"]) == 0
+    assert "family: walton-rivers" in capsys.readouterr().out
+    assert main(["pool", "stats"]) == 0
+    assert "Intra-CP" in capsys.readouterr().out
+    pytest.importorskip("matplotlib")
+    png = tmp_path / "cp.png"
+    assert main(["pool", "heatmap", "--out", str(png)]) == 0
+    assert png.stat().st_size > 10_000
+
+
+def test_pool_stats_on_the_paper_matrix(capsys):
+    from shared_data import shared_data_file as paper_file
+
+    cp_csv, table = paper_file("paper_cp_100.csv"), paper_file("paper_pool_agents.csv")
+    assert main(["pool", "stats", "--cp", str(cp_csv), "--groups", str(table), "--json"]) == 0
+    import json
+
+    res = json.loads(capsys.readouterr().out)
+    rows = {g["group"]: g for g in res["groups"]}
+    assert rows["IQL"]["sp"] == pytest.approx(23.73, abs=0.005)
+    assert rows["SAD"]["intra"] == pytest.approx(3.12, abs=0.005)
