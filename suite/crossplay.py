@@ -114,11 +114,17 @@ class Progress:
 
 
 def _pair_scores_rule(pool: Pool, ids: list[str], pairs: np.ndarray, seeds, seat) -> np.ndarray:
+    return rule_block_job((ids, pairs, seeds, seat))
+
+
+def rule_block_job(job: tuple) -> np.ndarray:
+    """One executor job: ``(ids list[str], pairs int[K, 2], seeds uint64[G], seat int8[G])`` -> int8[K, G] scores
+    of those rule-vs-rule pairs. Each pair's games depend only on the pair and the deal plan, not on the block."""
     from lh_bench.agents.rule_games import play_rule_matrix
     from lh_bench.agents.rule_pool import get_rule_agent
 
-    specs = [get_rule_agent(i) for i in ids]
-    return play_rule_matrix(specs, pairs, seeds, seat)
+    ids, pairs, seeds, seat = job
+    return play_rule_matrix([get_rule_agent(i) for i in ids], pairs, seeds, seat)
 
 
 def _pair_scores_policies(pool: Pool, ids: list[str], pairs: np.ndarray, seeds, seat, device) -> np.ndarray:
@@ -140,8 +146,13 @@ def compute_cp(
     quiet: bool = False,
     device: str = "cpu",
     reuse: CPMatrix | None = None,
+    executor=None,
 ) -> CPMatrix:
     """The CP matrix of ``ids`` (all pool agents by default) over ``games`` deals from ``seed``.
+
+    ``executor``: a :func:`lh_bench.harness.executor.get_executor` executor; the rule-vs-rule pairs go to it in
+    blocks (:func:`rule_block_job`), the other pairs are played here. ``None`` plays everything in this process.
+    The numbers are the same whatever the executor or its worker count.
 
     ``reuse``: an earlier matrix (e.g. the shipped one); pairs whose two agents it played with identical manifest
     entries, on the same games and seed, are copied from it instead of replayed (they would come out the same).
@@ -184,10 +195,14 @@ def compute_cp(
             sem[i, j] = sem[j, i] = si
         prog.update(len(block_pairs))
 
-    chunk = max(1, len(rule_pairs) // 40)
-    for start in range(0, len(rule_pairs), chunk):
-        block = rule_pairs[start : start + chunk]
-        store(block, _pair_scores_rule(pool, ids, block, seeds, seat).astype(np.float64))
+    chunk = max(1, len(rule_pairs) // max(40, 4 * getattr(executor, "workers", 1)))
+    blocks = [rule_pairs[start : start + chunk] for start in range(0, len(rule_pairs), chunk)]
+    jobs = [(ids, block, seeds, seat) for block in blocks]
+    if executor is None:
+        for k, job in enumerate(jobs):
+            store(blocks[k], rule_block_job(job).astype(np.float64))
+    else:
+        executor.map(rule_block_job, jobs, on_result=lambda k, r: store(blocks[k], r.astype(np.float64)))
     for start in range(0, len(other_pairs)):
         block = other_pairs[start : start + 1]
         store(block, _pair_scores_policies(pool, ids, block, seeds, seat, device).astype(np.float64))

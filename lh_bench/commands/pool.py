@@ -30,6 +30,9 @@ def register(sub) -> None:
     q.add_argument("--ship", action="store_true", help="write the default pool's shipped matrix in suite/data/")
     q.add_argument("--no-cache", action="store_true")
     q.add_argument("--quiet", action="store_true")
+    from lh_bench.harness.executor import add_executor_arguments
+
+    add_executor_arguments(q)  # --backend local|ray, --workers N, --address: rule pairs go out in blocks
     q.set_defaults(func=cmd_cp)
 
     q = what.add_parser("stats", help="SP, Intra-CP and Inter-CP per agent and per group")
@@ -101,9 +104,13 @@ def cmd_cp(args) -> int:
         from lh_bench.suite.crossplay import load_default_cp
 
         reuse = load_default_cp()
-    m = compute_cp(
-        pool, args.agents, args.games, args.seed, use_cache=not args.no_cache, quiet=args.quiet, reuse=reuse
-    )
+    from lh_bench.harness.executor import executor_from_args
+
+    with executor_from_args(args) as executor:
+        m = compute_cp(
+            pool, args.agents, args.games, args.seed, use_cache=not args.no_cache, quiet=args.quiet, reuse=reuse,
+            executor=executor,
+        )  # fmt: skip
     if args.ship:
         DEFAULT_CP_PATH.parent.mkdir(parents=True, exist_ok=True)
         m.to_csv(DEFAULT_CP_PATH, DEFAULT_SEM_PATH)

@@ -1,0 +1,299 @@
+"""Sweeps: a declarative grid of continual-training runs, one cell per (task, agent, seed, budget).
+
+A sweep file (YAML, read with ``yaml.safe_load``)::
+
+    tasks: [tasks/easy.yaml, tasks/hard.yaml]   # required: task spec files, relative to the sweep file
+    agents: [lh_bench.agents.linear_q:LinearQLearner]   # required: MODULE:CLASS or FILE.py:CLASS learners
+    seeds: [10, 11]          # optional: training seeds (default: each task's seeds.train[:budget.runs])
+    budgets: [smoke]         # optional: budget presets (default [smoke])
+    device: cpu              # optional: handed to the learner and learned partners (cuda: Ray jobs ask for a GPU)
+    timeout: null            # optional: per-call limit on the learner, in seconds
+
+Each cell is keyed by :func:`cell_key`, a content hash of (resolved task spec, agent, seed, budget, code version =
+``lh_bench.__version__`` + git commit when available), and runs in its own run directory ``OUT/cells/<key>/``
+(:mod:`lh_bench.harness.run_dir`: spec, manifest, checkpoints, ``results.json``). A cell whose ``results.json``
+says ``complete`` is skipped, an unfinished one is resumed from its last checkpoint, so a sweep is idempotent and
+resumable, and the same cell is never run twice across sweeps that share ``OUT``. Cells are executor jobs
+(:mod:`lh_bench.harness.executor`); a cell's results do not depend on the backend or the worker count.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+import time
+import warnings
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from lh_bench import __version__
+from lh_bench.errors import LhBenchError
+
+SWEEP_KEYS = ("tasks", "agents", "seeds", "budgets", "device", "timeout")
+CELL_FILE = "cell.json"
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One run: ``task`` (absolute path of the spec), ``agent``, ``seed``, ``budget`` (preset name)."""
+
+    key: str
+    task: str
+    task_id: str
+    agent: str
+    seed: int
+    budget: str
+    device: str
+    timeout: float | None
+    dir: str  # the cell's run directory
+
+
+@dataclass(frozen=True)
+class Sweep:
+    path: Path
+    tasks: tuple[Path, ...]
+    agents: tuple[str, ...]
+    seeds: tuple[int, ...] | None
+    budgets: tuple[str, ...]
+    device: str
+    timeout: float | None
+
+
+# ------------------------------------------------------------------------------------------ the sweep file
+def load_sweep(path: str | Path) -> Sweep:
+    """Parse and validate a sweep file; every problem is a one-line :class:`LhBenchError` ``FILE: FIELD: ...``."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise LhBenchError(f"{path}: cannot read: {exc.strerror or exc}", 2) from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        raise LhBenchError(f"{path}: {where}invalid YAML ({getattr(exc, 'problem', None) or exc})", 2) from None
+
+    def fail(field: str, message: str):
+        raise LhBenchError(f"{path}: {field}: {message}", 2)
+
+    if not isinstance(data, dict):
+        fail("<root>", "expected a mapping with keys tasks, agents (and optionally seeds, budgets, device, timeout)")
+    unknown = sorted(set(map(str, data)) - set(SWEEP_KEYS))
+    if unknown:
+        fail(unknown[0], f"unknown key (expected one of {', '.join(SWEEP_KEYS)})")
+
+    def str_list(key: str, required: bool) -> tuple[str, ...] | None:
+        if key not in data:
+            if required:
+                fail(key, "required")
+            return None
+        value = data[key]
+        if isinstance(value, str):
+            value = [value]
+        if not isinstance(value, list) or not value or not all(isinstance(v, str) and v for v in value):
+            fail(key, "expected a non-empty list of strings")
+        if len(set(value)) != len(value):
+            fail(key, f"duplicate entry {next(v for v in value if value.count(v) > 1)!r}")
+        return tuple(value)
+
+    tasks = []
+    for t in str_list("tasks", True):
+        p = Path(t) if Path(t).is_absolute() else path.parent / t
+        if not p.is_file():
+            fail("tasks", f"no such task file {t!r}")
+        tasks.append(p.resolve())
+    agents = tuple(_resolve_agent(a, path.parent) for a in str_list("agents", True))
+    for a in agents:
+        if ":" not in a:
+            fail("agents", f"{a!r}: expected MODULE:CLASS or FILE.py:CLASS")
+    seeds = data.get("seeds")
+    if seeds is not None:
+        if isinstance(seeds, int) and not isinstance(seeds, bool):
+            seeds = [seeds]
+        ok = isinstance(seeds, list) and seeds and all(isinstance(s, int) and not isinstance(s, bool) for s in seeds)
+        if not ok or min(seeds) < 0:
+            fail("seeds", "expected a non-empty list of integers >= 0")
+        if len(set(seeds)) != len(seeds):
+            fail("seeds", "duplicate seed")
+        seeds = tuple(seeds)
+    budgets = str_list("budgets", False) or ("smoke",)
+    device = data.get("device", "cpu")
+    if not isinstance(device, str) or not device:
+        fail("device", "expected a device string such as cpu or cuda")
+    timeout = data.get("timeout")
+    if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, int | float) or timeout <= 0):
+        fail("timeout", "expected a number of seconds > 0 (or null)")
+    return Sweep(path, tuple(tasks), agents, seeds, budgets, device, None if timeout is None else float(timeout))
+
+
+def _resolve_agent(agent: str, base: Path) -> str:
+    """``FILE.py:CLASS`` with a relative file -> absolute (relative to the sweep file); others unchanged."""
+    target, sep, attr = agent.rpartition(":")
+    if sep and target.endswith(".py") and not Path(target).is_absolute():
+        return f"{(base / target).resolve()}:{attr}"
+    return agent
+
+
+# ------------------------------------------------------------------------------------------ cells
+def code_version() -> dict:
+    """``{"lh_bench": __version__, "git": commit or None}``: part of every cell key."""
+    from .run_dir import _git
+
+    return {"lh_bench": __version__, "git": _git("rev-parse", "HEAD")}
+
+
+def cell_key(resolved_spec: dict, agent: str, seed: int, budget: dict, code: dict) -> str:
+    """The content hash (24 hex digits) that names a cell."""
+    blob = json.dumps(
+        {"spec": resolved_spec, "agent": agent, "seed": int(seed), "budget": budget, "code": code},
+        sort_keys=True,
+        separators=(",", ":"),
+    )
+    return hashlib.sha256(blob.encode()).hexdigest()[:24]
+
+
+def _load_spec(task: str | Path):
+    from .task_spec import load_task
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return load_task(task)
+
+
+def expand(sweep: Sweep, out: str | Path) -> list[Cell]:
+    """Every cell of the grid, in order tasks x agents x budgets x seeds."""
+    code = code_version()
+    cells, seen = [], set()
+    for task in sweep.tasks:
+        spec = _load_spec(task)
+        resolved = spec.resolved()
+        for agent in sweep.agents:
+            for name in sweep.budgets:
+                budget = spec.budget(name)
+                seeds = sweep.seeds if sweep.seeds is not None else spec.seeds.train[: budget.runs]
+                for seed in seeds:
+                    key = cell_key(resolved, agent, seed, {"name": name, **budget.as_dict()}, code)
+                    if key in seen:
+                        continue
+                    seen.add(key)
+                    d = Path(out).resolve() / "cells" / key
+                    cells.append(
+                        Cell(key, str(task), spec.id, agent, int(seed), name, sweep.device, sweep.timeout, str(d))
+                    )
+    return cells
+
+
+def cell_results(cell_dir: str | Path) -> dict | None:
+    """The cell's results when its run finished (``results.json`` with status ``complete``), else None."""
+    p = Path(cell_dir) / "results.json"
+    try:
+        results = json.loads(p.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return results if isinstance(results, dict) and results.get("status") == "complete" else None
+
+
+def final_metrics(results: dict) -> dict[str, float | None]:
+    """Zero-shot (and few-shot) A and F of a finished run (means over its seeds, / 25)."""
+    fin = results.get("aggregate", {}).get("final", {})
+    return {k: fin.get(k, {}).get("mean") for k in ("zero_shot.A", "zero_shot.F", "few_shot.A", "few_shot.F")}
+
+
+def run_cell(cell: Cell) -> dict:
+    """The executor job of one cell: run (or resume, or skip) it; returns ``{key, status, seconds, metrics}``.
+
+    ``status``: ``cached`` (finished before), ``done``, or ``failed`` (``error`` holds the one-line message; the
+    run directory stays resumable).
+    """
+    t0 = time.perf_counter()
+    done = cell_results(cell.dir)
+    if done is not None:
+        return {"key": cell.key, "status": "cached", "seconds": 0.0, "metrics": final_metrics(done)}
+    try:
+        results = _run(cell)
+    except Exception as exc:  # one cell's failure must not take the sweep down
+        msg = " ".join(str(exc).split()) or type(exc).__name__
+        return {"key": cell.key, "status": "failed", "error": f"{type(exc).__name__}: {msg}", "seconds": 0.0}
+    return {
+        "key": cell.key,
+        "status": "done",
+        "seconds": round(time.perf_counter() - t0, 3),
+        "metrics": final_metrics(results),
+    }
+
+
+def _run(cell: Cell) -> dict:
+    from .continual import ContinualHarness, RunSettings
+    from .run_dir import RunDir, atomic_write_json, build_manifest
+
+    spec = _load_spec(cell.task)
+    budget = spec.budget(cell.budget)
+    run_dir = RunDir(cell.dir)
+    resume = run_dir.exists()
+    if resume:
+        run_dir.open()
+    else:
+        if Path(cell.dir).exists():  # killed while the directory was being created: start it again
+            shutil.rmtree(cell.dir)
+            run_dir = RunDir(cell.dir)
+        manifest = build_manifest(
+            task=spec.id, agent=cell.agent, budget=budget.name, seeds=[cell.seed], task_file=cell.task,
+            task_sha256=spec.source_sha256, eval_seed=spec.seeds.eval, device=cell.device, timeout=cell.timeout,
+            created=time.time(), sweep_cell=cell.key,
+        )  # fmt: skip
+        run_dir.create(spec.resolved(), manifest)
+        atomic_write_json(Path(cell.dir) / CELL_FILE, asdict(cell))
+    settings = RunSettings(
+        spec=spec, budget=budget, agent=cell.agent, seeds=[cell.seed], device=cell.device, timeout=cell.timeout
+    )
+    return ContinualHarness(settings, run_dir).run(resume=resume)
+
+
+# ------------------------------------------------------------------------------------------ running
+def run_sweep(cells: list[Cell], executor, out: str | Path, on_result=None) -> list[dict]:
+    """Run the unfinished ``cells`` through ``executor``; returns one outcome per cell (in cell order) and writes
+    ``OUT/sweep.json`` (cells and outcomes)."""
+    outcomes: list[dict | None] = [None] * len(cells)
+    todo = []
+    for k, c in enumerate(cells):
+        done = cell_results(c.dir)
+        if done is None:
+            todo.append(k)
+        else:
+            outcomes[k] = {"key": c.key, "status": "cached", "seconds": 0.0, "metrics": final_metrics(done)}
+            if on_result:
+                on_result(c, outcomes[k])
+
+    def got(i: int, res: dict) -> None:
+        outcomes[todo[i]] = res
+        if on_result:
+            on_result(cells[todo[i]], res)
+
+    if todo:
+        executor.map(run_cell, [cells[k] for k in todo], on_result=got)
+    from .run_dir import atomic_write_json
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_json(
+        out / "sweep.json",
+        {"code": code_version(), "cells": [{**asdict(c), "outcome": o} for c, o in zip(cells, outcomes)]},
+    )
+    return outcomes  # type: ignore[return-value]
+
+
+def summary_rows(cells: list[Cell], outcomes: list[dict]) -> list[list[Any]]:
+    rows = []
+    for c, o in zip(cells, outcomes):
+        m = o.get("metrics") or {}
+        rows.append(
+            [c.key[:12], c.task_id, c.agent.rpartition(":")[2], c.budget, c.seed, o["status"],
+             m.get("zero_shot.A"), m.get("zero_shot.F"), o.get("error", "")]
+        )  # fmt: skip
+    return rows
+
+
+SUMMARY_HEADERS = ["cell", "task", "agent", "budget", "seed", "status", "A", "F", "error"]

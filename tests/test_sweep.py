@@ -1,0 +1,232 @@
+"""The executor seam, CP blocks through it, and ``lh-bench sweep``: same numbers whatever the backend or the
+worker count, idempotent reruns, one-line errors, and (Ray) retries of a job whose worker died."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from sweep_helpers import CRASH_ENV, CRASH_LEARNER, comparable, write_sweep
+
+from lh_bench.errors import LhBenchError
+from lh_bench.harness import sweep as sw
+from lh_bench.harness.executor import InlineExecutor, ProcessExecutor, get_executor
+
+CP_IDS = ["legal-random", "outer", "iggi", "piers", "van-den-bergh", "flawed"]
+
+
+def _cp(executor=None, games=24, seed=5):
+    from lh_bench.suite.crossplay import compute_cp
+    from lh_bench.suite.pool import load_pool
+
+    return compute_cp(load_pool(), CP_IDS, games, seed, use_cache=False, quiet=True, executor=executor)
+
+
+def _run_sweep(path: Path, out: Path, executor) -> tuple[list, list]:
+    cells = sw.expand(sw.load_sweep(path), out)
+    with executor:
+        outcomes = sw.run_sweep(cells, executor, out)
+    return cells, outcomes
+
+
+def _results(cells) -> dict:
+    return {c.key: comparable(json.loads((Path(c.dir) / "results.json").read_text())) for c in cells}
+
+
+# ------------------------------------------------------------------------------------------ executor
+def test_executor_map_keeps_item_order_and_reports_every_result():
+    items = [17, 4, 30, 1, 9]
+    for ex in (get_executor("local", 1), get_executor("local", 2)):
+        seen = []
+        with ex:
+            out = ex.map(math.factorial, items, on_result=lambda k, r, seen=seen: seen.append((k, r)))
+        assert out == [math.factorial(i) for i in items]
+        assert sorted(seen) == sorted(enumerate(out))
+    assert isinstance(get_executor("local", 1), InlineExecutor)
+    assert isinstance(get_executor("local", 2), ProcessExecutor)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"backend": "dask"}, "unknown backend"),
+        ({"workers": 0}, "workers must be"),
+        ({"address": "127.0.0.1:6379"}, "only for the ray backend"),
+    ],
+)
+def test_get_executor_rejects_bad_input(kwargs, message):
+    with pytest.raises(LhBenchError, match=message):
+        get_executor(**kwargs)
+
+
+# ------------------------------------------------------------------------------------------ CP blocks
+def test_cp_blocks_give_the_same_numbers_inline_and_on_two_workers():
+    from lh_bench.agents.rule_games import play_rule_pair
+    from lh_bench.agents.rule_pool import get_rule_agent
+    from lh_bench.suite.crossplay import deal_plan
+
+    inline = _cp()
+    with get_executor("local", 2) as ex:
+        two = _cp(ex)
+    assert np.array_equal(inline.mean, two.mean) and np.array_equal(inline.sem, two.sem)
+    # independent check of two entries: the pair played alone on the deal plan
+    seeds, seat = deal_plan(24, 5)
+    for i, j in ((2, 3), (1, 4)):
+        direct = play_rule_pair(get_rule_agent(CP_IDS[i]), get_rule_agent(CP_IDS[j]), seeds, seat).mean()
+        assert inline.mean[i, j] == inline.mean[j, i] == pytest.approx(direct, abs=1e-12)
+    assert inline.mean[0, 0] == 0.0 and inline.mean[3, 3] > 5  # legal-random bombs out, piers scores
+
+
+# ------------------------------------------------------------------------------------------ sweep file
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("agents: [a:B]\n", "tasks: required"),
+        ("tasks: [tiny.yaml]\nagents: [a:B]\ncolour: red\n", "colour: unknown key"),
+        ("tasks: [missing.yaml]\nagents: [a:B]\n", "no such task file"),
+        ("tasks: [tiny.yaml]\nagents: [nocolon]\n", "expected MODULE:CLASS"),
+        ("tasks: [tiny.yaml]\nagents: [a:B]\nseeds: [1, x]\n", "seeds: expected"),
+        ("tasks: [tiny.yaml]\nagents: [a:B]\nseeds: [1, 1]\n", "duplicate seed"),
+        ("tasks: [tiny.yaml]\nagents: [a:B]\ntimeout: -1\n", "timeout: expected"),
+        ("tasks: [tiny.yaml\n", "invalid YAML"),
+        ("- 1\n", "expected a mapping"),
+    ],
+)
+def test_bad_sweep_files_give_one_line_errors(tmp_path, text, message):
+    write_sweep(tmp_path)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text)
+    with pytest.raises(LhBenchError, match=message) as info:
+        sw.load_sweep(bad)
+    assert "\n" not in str(info.value) and str(bad) in str(info.value) and info.value.exit_code == 2
+
+
+def test_cell_keys_change_with_every_ingredient(tmp_path):
+    path = write_sweep(tmp_path, seeds=(3, 4))
+    cells = sw.expand(sw.load_sweep(path), tmp_path / "out")
+    assert len(cells) == 2 and len({c.key for c in cells}) == 2
+    spec = sw._load_spec(cells[0].task).resolved()
+    base = (spec, cells[0].agent, 3, {"name": "smoke"}, {"lh_bench": "0.1.0", "git": None})
+    key = sw.cell_key(*base)
+    assert key == sw.cell_key(*base)
+    variants = [
+        ({**spec, "partners": spec["partners"][::-1]},) + base[1:],
+        (spec, "x:Y") + base[2:],
+        base[:2] + (4,) + base[3:],
+        base[:3] + ({"name": "small"},) + base[4:],
+        base[:4] + ({"lh_bench": "0.1.0", "git": "abc"},),
+    ]
+    assert len({sw.cell_key(*v) for v in variants} | {key}) == 6
+
+
+# ------------------------------------------------------------------------------------------ sweeps
+@pytest.fixture(scope="module")
+def inline_sweep(tmp_path_factory):
+    """The tiny 2-cell sweep run in-process (local, workers=1): (sweep file, out dir, cells, outcomes)."""
+    tmp = tmp_path_factory.mktemp("sweep1")
+    path = write_sweep(tmp)
+    cells, outcomes = _run_sweep(path, tmp / "out", get_executor("local", 1))
+    return path, tmp / "out", cells, outcomes
+
+
+@pytest.mark.slow
+def test_sweep_runs_every_cell_and_a_rerun_skips_them(inline_sweep):
+    path, out, cells, outcomes = inline_sweep
+    assert [o["status"] for o in outcomes] == ["done", "done"]
+    for c, o in zip(cells, outcomes):
+        res = json.loads((Path(c.dir) / "results.json").read_text())
+        assert res["status"] == "complete" and res["seeds"] == [c.seed] and res["partners"] == ["piers", "iggi"]
+        assert o["metrics"]["zero_shot.A"] == res["aggregate"]["final"]["zero_shot.A"]["mean"]
+        assert json.loads((Path(c.dir) / sw.CELL_FILE).read_text())["key"] == c.key
+    assert _results(cells)[cells[0].key] != _results(cells)[cells[1].key]  # the seed matters
+    stamps = [os.stat(Path(c.dir) / "results.json").st_mtime_ns for c in cells]
+    again = sw.run_sweep(cells, get_executor("local", 1), out)
+    assert [o["status"] for o in again] == ["cached", "cached"]
+    assert [os.stat(Path(c.dir) / "results.json").st_mtime_ns for c in cells] == stamps
+    table = json.loads((out / "sweep.json").read_text())
+    assert [c["key"] for c in table["cells"]] == [c.key for c in cells]
+
+
+@pytest.mark.slow
+def test_sweep_results_are_the_same_on_two_workers(inline_sweep, tmp_path):
+    path, _, cells1, _ = inline_sweep
+    cells2, outcomes = _run_sweep(path, tmp_path / "out", get_executor("local", 2))
+    assert [o["status"] for o in outcomes] == ["done", "done"]
+    assert [c.key for c in cells2] == [c.key for c in cells1]
+    assert _results(cells2) == _results(cells1)
+
+
+@pytest.mark.slow
+def test_sweep_cli_prints_the_table_and_resumes_a_half_made_cell(inline_sweep, tmp_path):
+    from lh_bench.cli import main
+
+    path, out, cells, _ = inline_sweep
+    assert main(["sweep", str(path), "--out", str(out), "--workers", "1", "--quiet"]) == 0
+    # a cell killed while its directory was being created is started again
+    import shutil
+
+    fresh = tmp_path / "out"
+    shutil.copytree(out, fresh)
+    half = fresh / "cells" / cells[1].key
+    shutil.rmtree(half)
+    half.mkdir(parents=True)
+    (half / "events.jsonl").write_text("garbage\n")
+    cells_f = sw.expand(sw.load_sweep(path), fresh)
+    outcomes = sw.run_sweep(cells_f, get_executor("local", 1), fresh)
+    assert [o["status"] for o in outcomes] == ["cached", "done"]
+    assert _results(cells_f) == _results(cells)
+
+
+# ------------------------------------------------------------------------------------------ Ray
+@pytest.fixture(scope="module")
+def ray_executor(tmp_path_factory):
+    """A private Ray on 127.0.0.1 (2 CPUs), started and stopped here. The crash marker directory is set before
+    Ray starts so that its workers inherit it."""
+    from lh_bench.harness.executor import RAY_ENV
+
+    for k, v in RAY_ENV.items():  # before ray is imported: Ray reads them at import time
+        os.environ.setdefault(k, v)
+    pytest.importorskip("ray")
+    os.environ[CRASH_ENV] = str(tmp_path_factory.mktemp("crash"))
+    ex = get_executor("ray", 2, max_retries=2, ray_temp_dir=str(tmp_path_factory.mktemp("ray")))
+    yield ex
+    ex.close()
+    import ray
+
+    assert not ray.is_initialized()
+    os.environ.pop(CRASH_ENV, None)
+
+
+@pytest.mark.slow
+def test_ray_gives_the_same_cp_block_and_sweep(ray_executor, inline_sweep, tmp_path):
+    assert ray_executor.backend == "ray" and ray_executor.workers == 2
+    assert os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] == "0"
+    import ray
+
+    assert {n["NodeManagerAddress"] for n in ray.nodes()} == {"127.0.0.1"}
+    inline = _cp()
+    on_ray = _cp(ray_executor)
+    assert np.array_equal(inline.mean, on_ray.mean) and np.array_equal(inline.sem, on_ray.sem)
+    path, _, cells1, _ = inline_sweep
+    cells = sw.expand(sw.load_sweep(path), tmp_path / "out")
+    outcomes = sw.run_sweep(cells, ray_executor, tmp_path / "out")
+    assert [o["status"] for o in outcomes] == ["done", "done"]
+    assert _results(cells) == _results(cells1)
+
+
+@pytest.mark.slow
+def test_ray_retries_a_job_whose_worker_died(ray_executor, inline_sweep, tmp_path):
+    crash_dir = Path(os.environ[CRASH_ENV])
+    path = write_sweep(tmp_path, agent=CRASH_LEARNER)
+    cells = sw.expand(sw.load_sweep(path), tmp_path / "out")
+    outcomes = sw.run_sweep(cells, ray_executor, tmp_path / "out")
+    assert [o["status"] for o in outcomes] == ["done", "done"], outcomes
+    assert sorted(p.name for p in crash_dir.iterdir()) == ["seed-3", "seed-4"]  # each cell's first worker died
+    for c in cells:  # the retry resumed from checkpoint 0 and ended where an uninterrupted run ends
+        assert (Path(c.dir) / "checkpoints").exists()
+    _, _, cells1, _ = inline_sweep
+    assert list(_results(cells).values()) == list(_results(cells1).values())
