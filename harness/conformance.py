@@ -501,3 +501,339 @@ def check_policy(
         put("speed", "info", "not measured")
     report.checks = [status[c] for c in CHECK_NAMES]
     return report
+
+
+# =============================================================================================================
+# Learners: ``lh-bench check agent SPEC --learner`` (a separate checker; the policy checks above are untouched)
+# =============================================================================================================
+#: The learner checks, in report order (see :func:`check_learner`).
+LEARNER_CHECK_NAMES = (
+    "methods",
+    "play",
+    "train",
+    "tasks",
+    "state_dict",
+    "restore",
+    "same_actions",
+    "same_update",
+    "determinism",
+)
+LEARNER_METHODS = ("set_mode", "observe", "train", "begin_task", "end_task", "state_dict", "load_state_dict")
+# The script every learner instance under test follows: (operation, argument). "play" plays train-mode games
+# (act + observe) against a random-legal partner, "eval" plays greedy games without observe; the argument of
+# play/eval picks the deals, that of begin_task/end_task the task index.
+_DRIVE = (("begin_task", 0), ("play", 0), ("train", 0), ("end_task", 0), ("begin_task", 1), ("play", 1), ("train", 1))
+_CONTINUE = (("eval", 2), ("play", 3), ("train", 2), ("end_task", 1))
+
+
+@dataclass
+class LearnerReport:
+    """The learner checks' results (same conventions as :class:`ConformanceReport`)."""
+
+    agent: str
+    encoding: str
+    games: int
+    seed: int
+    updates: int
+    checks: list[CheckResult] = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return all(c.status != "FAIL" for c in self.checks)
+
+    @property
+    def failures(self) -> list[Failure]:
+        return [c.failure for c in self.checks if c.failure is not None]
+
+    def result(self, name: str) -> CheckResult:
+        return next(c for c in self.checks if c.name == name)
+
+    def to_dict(self) -> dict:
+        return {
+            "agent": self.agent,
+            "encoding": self.encoding,
+            "games": self.games,
+            "seed": self.seed,
+            "updates": self.updates,
+            "passed": self.passed,
+            "checks": [
+                {"name": c.name, "status": c.status, "detail": c.detail,
+                 "failure": None if c.failure is None else asdict(c.failure)}
+                for c in self.checks
+            ],
+        }  # fmt: skip
+
+    def table(self) -> str:
+        from tabulate import tabulate
+
+        rows = [(c.name, c.status, c.detail) for c in self.checks]
+        head = (
+            f"learner {self.agent} (encoding {self.encoding}), {self.games} games per phase, "
+            f"train({self.updates}), seed {self.seed}"
+        )
+        verdict = "all checks passed" if self.passed else f"{len(self.failures)} check(s) FAILED"
+        return f"{head}\n{tabulate(rows, headers=('check', 'result', 'detail'))}\n{verdict}"
+
+
+class _LearnerFailed(Exception):
+    def __init__(self, failure: Failure):
+        super().__init__(failure.line())
+        self.failure = failure
+
+
+class _RandomLegal:
+    """The partner of the learner checks: a uniformly random legal move (encoding hle)."""
+
+    encoding = "hle"
+
+    def reset(self, batch_size: int, seed: int) -> None:
+        self.rng = np.random.default_rng([int(seed), 7])
+
+    def act(self, obs, legal, first):
+        return (self.rng.random(legal.shape) * legal).argmax(axis=1)
+
+
+class _Recorder:
+    """Wraps a learner for ``play_games`` and keeps a copy of every action it returns."""
+
+    def __init__(self, learner, actions: list):
+        self._learner, self._actions = learner, actions
+
+    def __getattr__(self, name):
+        return getattr(self._learner, name)
+
+    def act(self, obs, legal, first):
+        out = self._learner.act(obs, legal, first)
+        self._actions.append(np.array(out, copy=True))
+        return out
+
+
+@dataclass
+class _LearnerTrace:
+    actions: list = field(default_factory=list)  # int[B] per learner act call
+    diags: list = field(default_factory=list)  # dict per train call
+
+
+def _learner_step(learner, op: str, arg: int, trace: _LearnerTrace, games: int, seed: int, updates: int, config):
+    """Run one operation of the script on ``learner``; raises _LearnerFailed naming the check on any problem."""
+    from .evaluate import AgentError, play_games
+
+    where = {"scenario": f"{op} {arg}", "step": None, "game": "all", "seat": None}
+    try:
+        if op == "begin_task":
+            learner.begin_task(arg, f"random-{arg}")
+        elif op == "end_task":
+            learner.end_task(arg, f"random-{arg}")
+        elif op == "train":
+            diag = learner.train(updates)
+            if diag is None:
+                diag = {}
+            if not isinstance(diag, dict):
+                raise _LearnerFailed(Failure("train", reason=f"train returned {type(diag).__name__}, expected a dict",
+                                             **where))  # fmt: skip
+            try:
+                trace.diags.append({str(k): float(v) for k, v in diag.items()})
+            except (TypeError, ValueError) as exc:
+                why = f"train returned a value that is not a number ({one_line(exc)})"
+                raise _LearnerFailed(Failure("train", reason=why, **where)) from None
+        else:  # play (train mode, observed) or eval (greedy, not observed)
+            rng = np.random.default_rng([seed, 1000 + arg])
+            deals = rng.integers(0, 2**62, size=games, dtype=np.int64).astype(np.uint64)
+            seat0 = np.arange(games, dtype=np.int64) % 2
+            learner.set_mode("train" if op == "play" else "eval")
+            engine = HanabiEngine(config, batch=games, parallel=False)
+            play_games(
+                engine, (_Recorder(learner, trace.actions), _RandomLegal()), ("learner", "random"), deals, seat0,
+                [seed * 31 + arg, seed * 31 + arg + 1], learner_role=0 if op == "play" else None,
+            )  # fmt: skip
+    except _LearnerFailed:
+        raise
+    except AgentError as exc:
+        check = "play" if op in ("play", "eval") else ("train" if op == "train" else "tasks")
+        raise _LearnerFailed(Failure(check, reason=str(exc), **where)) from None
+    except Exception as exc:
+        check = {"train": "train", "play": "play", "eval": "play"}.get(op, "tasks")
+        raise _LearnerFailed(Failure(check, reason=f"{op} raised {one_line(exc)}", **where)) from None
+
+
+def _state_difference(a, b, path: str = "state") -> str | None:
+    """The first place where two state dicts differ (type, keys, shape or a value), or None."""
+    import torch
+
+    if isinstance(a, torch.Tensor) or isinstance(b, torch.Tensor):
+        if not (isinstance(a, torch.Tensor) and isinstance(b, torch.Tensor)):
+            return f"{path}: tensor vs {type(b if isinstance(a, torch.Tensor) else a).__name__}"
+        if a.shape != b.shape or a.dtype != b.dtype:
+            return f"{path}: {a.dtype}{list(a.shape)} vs {b.dtype}{list(b.shape)}"
+        return None if torch.equal(a, b) else f"{path}: values differ"
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        if not (isinstance(a, np.ndarray) and isinstance(b, np.ndarray)) or a.shape != b.shape or a.dtype != b.dtype:
+            return f"{path}: arrays of another type or shape"
+        return None if np.array_equal(a, b) else f"{path}: values differ"
+    if isinstance(a, dict) and isinstance(b, dict):
+        if set(a) != set(b):
+            return f"{path}: keys {sorted(map(str, set(a) ^ set(b)))[:4]} in one only"
+        for k in a:
+            d = _state_difference(a[k], b[k], f"{path}.{k}")
+            if d:
+                return d
+        return None
+    if isinstance(a, list | tuple) and isinstance(b, list | tuple):
+        if len(a) != len(b):
+            return f"{path}: lengths {len(a)} vs {len(b)}"
+        for i, (x, y) in enumerate(zip(a, b)):
+            d = _state_difference(x, y, f"{path}[{i}]")
+            if d:
+                return d
+        return None
+    if type(a) is not type(b):
+        return f"{path}: {type(a).__name__} vs {type(b).__name__}"
+    if isinstance(a, float) and np.isnan(a) and np.isnan(b):
+        return None
+    return None if a == b else f"{path}: {a!r} vs {b!r}"
+
+
+def _save_load(sd):
+    """``sd`` through a checkpoint's way to disk: pack, torch.save, torch.load(weights_only=True), unpack."""
+    import io
+
+    import torch
+
+    from .run_dir import pack, unpack
+
+    buf = io.BytesIO()
+    torch.save(pack(sd), buf)
+    buf.seek(0)
+    return unpack(torch.load(buf, weights_only=True))
+
+
+def _first_action_difference(a: list, b: list) -> str | None:
+    if len(a) != len(b):
+        return f"{len(a)} act calls vs {len(b)}"
+    for t, (x, y) in enumerate(zip(a, b)):
+        if x.shape != y.shape or not np.array_equal(x, y):
+            g = int(np.flatnonzero(x != y)[0]) if x.shape == y.shape else -1
+            return f"act call {t}, game {g}: {int(x[g])} vs {int(y[g])}" if g >= 0 else f"act call {t}: shapes differ"
+    return None
+
+
+def check_learner(
+    factory: Callable[[int], object],
+    *,
+    games: int = 8,
+    seed: int = 0,
+    updates: int = 2,
+    name: str = "learner",
+    config: GameConfig | None = None,
+) -> LearnerReport:
+    """Check a :class:`~lh_bench.harness.learner.Learner` made by ``factory(seed)`` (called 3 times).
+
+    Script (against a random-legal partner, the learner in seat 0 of even games and seat 1 of odd ones):
+    ``begin_task(0)``, ``games`` train-mode games with ``observe``, ``train(updates)``, ``end_task(0)``,
+    ``begin_task(1)``, games, ``train``. Then ``state_dict`` must survive a checkpoint's save/load (plain types,
+    ``torch.load(weights_only=True)``) and ``load_state_dict`` into a fresh instance; the original and the
+    restored copy then play greedy games, train-mode games and ``train(updates)``: their actions
+    (``same_actions``), diagnostics and final state dicts (``same_update``) must be identical. A third instance
+    built with the same seed and run through the same script must reproduce the first one (``determinism``).
+    For the next update to be exercised, build the learner so that ``games`` sequences suffice to train.
+    """
+    import copy
+
+    if games < 1 or updates < 0:
+        raise ValueError("need games >= 1 and updates >= 0")
+    config = config or GameConfig(players=2)
+    status: dict[str, CheckResult] = {}
+
+    def put(check: str, st: str, detail: str, failure: Failure | None = None) -> None:
+        if check not in status or status[check].status != "FAIL":
+            status[check] = CheckResult(check, st, detail, failure)
+
+    def finish(report: LearnerReport) -> LearnerReport:
+        for c in LEARNER_CHECK_NAMES:
+            status.setdefault(c, CheckResult(c, "skip", "not run: an earlier check failed"))
+        report.checks = [status[c] for c in LEARNER_CHECK_NAMES]
+        return report
+
+    def fail(f: Failure) -> None:
+        put(f.check, "FAIL", f.line(), f)
+
+    a = factory(seed)
+    report = LearnerReport(name, str(getattr(a, "encoding", "?")), games, seed, updates)
+    missing = [m for m in LEARNER_METHODS if not callable(getattr(a, m, None))]
+    if missing or report.encoding not in ENCODINGS or not callable(getattr(a, "act", None)):
+        why = f"missing {', '.join(missing)}" if missing else f"encoding {report.encoding!r} or act is unusable"
+        fail(Failure("methods", "setup", None, "all", None, why))
+        return finish(report)
+    put("methods", "pass", f"{', '.join(LEARNER_METHODS)}, encoding {report.encoding}")
+
+    def run_script(learner, script, trace):
+        for op, arg in script:
+            _learner_step(learner, op, arg, trace, games, seed, updates, config)
+
+    trace_a = _LearnerTrace()
+    try:
+        run_script(a, _DRIVE, trace_a)
+    except _LearnerFailed as exc:
+        fail(exc.failure)
+        return finish(report)
+    put("play", "pass", f"{len(trace_a.actions)} act calls, legal, observed")
+    put("train", "pass", f"train({updates}) twice -> {sorted(trace_a.diags[-1])[:6]}")
+    put("tasks", "pass", "begin_task / end_task of 2 tasks")
+    try:
+        sd = a.state_dict()
+        if not isinstance(sd, dict):
+            raise TypeError(f"state_dict returned {type(sd).__name__}, expected a dict")
+        saved = _save_load(sd)
+    except Exception as exc:
+        fail(Failure("state_dict", "after 2 tasks", None, "all", None, f"state_dict: {one_line(exc)}"))
+        return finish(report)
+    diff = _state_difference(_save_load(a.state_dict()), saved)
+    if diff:
+        fail(Failure("state_dict", "after 2 tasks", None, "all", None, f"two calls in a row differ at {diff}"))
+        return finish(report)
+    put("state_dict", "pass", "plain types; survives torch.save / torch.load(weights_only=True)")
+    try:
+        b = factory(seed)  # built as the harness builds its copies (same seed), then restored
+        b.load_state_dict(copy.deepcopy(saved))  # a copy, as the harness passes (the learner may keep references)
+    except Exception as exc:
+        fail(Failure("restore", "load_state_dict", None, "all", None, one_line(exc)))
+        return finish(report)
+    diff = _state_difference(_save_load(b.state_dict()), saved)
+    if diff:
+        fail(Failure("restore", "load_state_dict", None, "all", None, f"restored state differs at {diff}"))
+        return finish(report)
+    put("restore", "pass", "load_state_dict into a fresh instance gives the same state_dict")
+
+    cont_a, cont_b = _LearnerTrace(), _LearnerTrace()
+    try:
+        run_script(a, _CONTINUE, cont_a)
+        run_script(b, _CONTINUE, cont_b)
+    except _LearnerFailed as exc:
+        fail(exc.failure)
+        return finish(report)
+    diff = _first_action_difference(cont_a.actions, cont_b.actions)
+    if diff:
+        fail(Failure("same_actions", "after restore", None, "all", None, f"original vs restored: {diff}"))
+    else:
+        put("same_actions", "pass", f"{len(cont_a.actions)} act calls (greedy and exploring) identical")
+    diff = None if cont_a.diags == cont_b.diags else f"train diagnostics {cont_a.diags} vs {cont_b.diags}"
+    diff = diff or _state_difference(_save_load(a.state_dict()), _save_load(b.state_dict()))
+    if diff:
+        fail(Failure("same_update", "after restore", None, "all", None, f"original vs restored: {diff}"))
+    else:
+        put("same_update", "pass", f"train({updates}) gave identical diagnostics and state")
+
+    trace_c = _LearnerTrace()
+    try:
+        c = factory(seed)
+        run_script(c, _DRIVE, trace_c)
+        diff = _first_action_difference(trace_a.actions, trace_c.actions)
+        diff = diff or (None if trace_a.diags == trace_c.diags else "train diagnostics differ")
+        diff = diff or _state_difference(saved, _save_load(c.state_dict()))
+    except _LearnerFailed as exc:
+        diff = exc.failure.reason
+    if diff:
+        fail(Failure("determinism", "second instance, same seed", None, "all", None, diff))
+    else:
+        put("determinism", "pass", "a second instance with the same seed reproduced actions, diagnostics, state")
+    return finish(report)

@@ -99,13 +99,14 @@ class RunSettings:
 def learner_factory(agent: str, spec: Any, budget: Any, device: str, extra: Mapping | None = None) -> Callable:
     """``make(seed) -> learner``: loads ``agent`` with the keywords its constructor accepts.
 
-    Offered keywords: ``seed``, ``budget`` (dict), ``config`` (``GameConfig``), ``encoding`` (the spec's),
-    ``device``, ``initial`` (the spec's learner: ``{"id": ..., "weights": path or None, "sha256": ...}``) and
-    any ``extra``. A constructor with ``**kwargs`` gets them all.
+    Offered keywords: ``seed``, ``budget`` (dict), ``budget_name`` (``smoke``/``small``/``paper``), ``config``
+    (``GameConfig``), ``encoding`` (the spec's), ``device``, ``initial`` (the spec's learner: ``{"id": ...,
+    "weights": path or None, "sha256": ...}``) and any ``extra``. A constructor with ``**kwargs`` gets them all.
     """
     learner = spec.learner
     offered = {
         "budget": budget.as_dict(),
+        "budget_name": budget.name,
         "config": spec.game_config(),
         "encoding": spec.encoding,
         "device": device,
@@ -252,6 +253,7 @@ class ContinualHarness:
             except ImportError:  # pragma: no cover - torch is a dependency
                 pass
             self.learner = self.make_learner(seed)
+            self._record_learner_init(seed)
             initial_sd = self._state_dict(self.learner, "initialisation")
             save_checkpoint(self.dir.checkpoint_path(seed, None), {"format": CHECKPOINT_FORMAT, "learner": initial_sd})
             self.initial = self._restore(seed, initial_sd, "initialisation")
@@ -317,16 +319,56 @@ class ContinualHarness:
     def _warm_up(self, k: int, pid: str, partner: Any) -> None:
         B = self.budget.num_envs
         n = math.ceil(self.budget.burn_in / B)
+        if self._multi_task():  # once, before the first task, with every partner (seeds tagged by partner)
+            ids = self.partner_ids if k == 0 else []
+            for j, qid in enumerate(ids):
+                for i in range(n):
+                    self._play_train(self.learner, self._agent(qid), qid, B, derive_seed(WARMUP, self.seed, k, i, j),
+                                     f"{self._ctx(k)}, multi-task warm-up with {qid}, batch {i + 1}/{n}")  # fmt: skip
+            self._event({"event": "warm_up", "task": k, "games": n * B * len(ids)})
+            return
         for i in range(n):
             self._play_train(self.learner, partner, pid, B, derive_seed(WARMUP, self.seed, k, i), f"{self._ctx(k)}, "
                              f"warm-up batch {i + 1}/{n}")  # fmt: skip
         self._event({"event": "warm_up", "task": k, "games": n * B})
 
+    def _multi_task(self) -> bool:
+        """A learner with ``multi_task = True`` (e.g. the MTL baseline) trains with every partner in every epoch:
+        the epoch's ``num_envs`` games are split evenly among the partners (the first ``num_envs % N`` get one
+        more; partner j's games from ``(TRAIN, s, k, e, j)``), and it warms up once, before the first task, with
+        ``burn_in`` games per partner. Tasks, evaluations and checkpoints are unchanged."""
+        return bool(getattr(self.learner, "multi_task", False))
+
+    def _record_learner_init(self, seed: int) -> None:
+        """The learner's optional ``init_info`` (a JSON-able dict, e.g. where its weights came from) goes into
+        the events log and the run manifest (``learner_init`` by seed)."""
+        info = getattr(self.learner, "init_info", None)
+        if not isinstance(info, Mapping):
+            return
+        info = json_safe(dict(info))
+        self._event({"event": "learner_init", "info": info})
+        if self.dir.manifest_path.exists():
+            manifest = self.dir.read_manifest()
+            manifest.setdefault("learner_init", {})[str(seed)] = info
+            self.dir.write_manifest(manifest)
+
     def _epoch(self, state: dict, k: int, e: int, pid: str, partner: Any) -> None:
         t0 = time.perf_counter()
         ctx = f"{self._ctx(k, e)}, training"
-        scores = self._play_train(self.learner, partner, pid, self.budget.num_envs, derive_seed(TRAIN, self.seed, k, e),
-                                  ctx)  # fmt: skip
+        if self._multi_task():
+            N = len(self.partner_ids)
+            base, extra = divmod(self.budget.num_envs, N)
+            parts = []
+            for j, qid in enumerate(self.partner_ids):
+                n_j = base + (j < extra)
+                if n_j > 0:
+                    seed_j = derive_seed(TRAIN, self.seed, k, e, j)
+                    at = f"{ctx} with {qid}"
+                    parts.append(self._play_train(self.learner, self._agent(qid), qid, n_j, seed_j, at))
+            scores = np.concatenate(parts)
+        else:
+            scores = self._play_train(self.learner, partner, pid, self.budget.num_envs,
+                                      derive_seed(TRAIN, self.seed, k, e), ctx)  # fmt: skip
         diag = self._call(self.learner.train, "train", ctx, self.budget.updates_per_epoch)
         diag = _diagnostics(self.name, ctx, diag)
         state["train"].append({"task": k, "epoch": e + 1, "score": float(scores.mean()), **diag})

@@ -62,7 +62,8 @@ DEFAULT_EVALUATION = {
 DEFAULT_SEEDS = {"train": [10, 11, 12, 13, 14], "eval": 9917}
 #: Budget presets. ``paper`` is original-code.md sections 3 and 7 (500 epochs x 200 updates per task, batch 32,
 #: 32,768-sequence buffer kept whole as episodic memory, 10k burn-in, 10 threads x 80 games, 5 runs; its evaluation
-#: keys come from ``evaluation``). ``smoke`` is sized for a CI run of about a minute, ``small`` for a laptop.
+#: keys come from ``evaluation``). ``smoke`` is sized for a CI run of about a minute, ``small`` for a laptop: with
+#: 5 partners the ER baseline takes about 11 CPU-minutes (21 min wall on 2 busy cores) and learns every task.
 DEFAULT_BUDGETS = {
     "smoke": {
         "epochs_per_task": 2,
@@ -80,7 +81,7 @@ DEFAULT_BUDGETS = {
         "few_shot_burn_in": 16,
     },
     "small": {
-        "epochs_per_task": 20,
+        "epochs_per_task": 15,
         "updates_per_epoch": 50,
         "batch_size": 32,
         "replay_buffer_size": 8192,
@@ -89,10 +90,10 @@ DEFAULT_BUDGETS = {
         "num_envs": 128,
         "runs": 1,
         "eval_every": 5,
-        "eval_games": 500,
+        "eval_games": 200,
         "few_shot_updates": 10,
         "few_shot_buffer_size": 2000,
-        "few_shot_burn_in": 200,
+        "few_shot_burn_in": 100,
     },
     "paper": {
         "epochs_per_task": 500,

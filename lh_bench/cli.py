@@ -15,7 +15,10 @@ import traceback
 from . import __version__
 from .errors import LhBenchError
 
-COMMAND_MODULES: list[str] = ["check", "bench", "verify", "validate", "tasks", "pool", "rule_agents", "run"]
+COMMAND_MODULES: list[str] = [
+    "check", "bench", "verify", "validate", "tasks", "pool", "rule_agents", "run", "report", "compare", "baseline",
+    "inspect", "replay", "sweep",
+]  # fmt: skip
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,494 @@
+"""Self-play pre-training of the R2D2 agents on the batched engine: actors and learner alternate synchronously.
+
+One :class:`SelfPlayActor` runs B games of :class:`~lh_bench.suite.HanabiEngine` with every seat driven by the
+same agent (batched inference over all B*P rows, one recurrent state per row) or by a rule-based teacher, and
+writes each step in packed form into the agent's episode builder:
+
+- IQL: row (game, seat) is its own sequence (an item of 1 seat);
+- VDN: row = game, an item holds both seats, whose chosen-action Qs are summed in the loss;
+- SAD: the network input gets the greedy-action section of the seat that just moved (computed from the state
+  before the move, :func:`lh_bench.suite.observe.greedy_section`), zero at a game's first step;
+- Other-Play: each game draws colour permutations when it is dealt (one random seat keeps the identity);
+  observations, legal masks and actions are in each seat's colour space, moves are mapped back before ``step``;
+- AUX: the own-hand trinary target of every seat is stored with the observation.
+
+Each seat draws its epsilon from the agent's list when its game is dealt. Training games are truncated at
+``seq_len`` moves and the truncating step's reward is ``-(score before it)`` (the original's ``max_len``).
+
+:func:`train_selfplay` is the whole recipe: optional behaviour-cloning warm start from a rule agent
+(``init="bc:AGENT"``: the teacher's self-play games fill a replay and the network is trained on them with the
+TD loss on the teacher's actions plus a large-margin loss towards them, DQfD-style), then ``total_updates``
+RL updates, one round of ``updates_per_round`` after every ``act_steps_per_round`` engine steps.
+:func:`evaluate_selfplay` measures greedy self-play on fixed deals (seeds 1..N, bomb 0, no move cap, no colour
+permutation), the manifest's ``self_play``.
+
+Seeds: training deals of run ``seed`` use seeds ``(seed + 1) << 40`` upwards (teacher games ``+ 1 << 39``),
+far from the evaluation deals 1..N.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from numba import njit
+
+from lh_bench.agents.r2d2_agent import R2D2Agent
+from lh_bench.agents.r2d2_config import R2D2Config
+from lh_bench.agents.rule_policies import agent_rng_seed, rule_act
+from lh_bench.agents.rule_pool import RuleAgentSpec, get_rule_agent
+from lh_bench.errors import LhBenchError
+from lh_bench.suite import GameConfig, HanabiEngine
+from lh_bench.suite import observe as ob
+from lh_bench.suite import other_play as op
+from lh_bench.suite.packing import sad_from_hle
+from lh_bench.suite.rules import RUNNING, TRUNCATED
+
+EVAL_SEED0 = 1
+TEACHER_SEED_OFFSET = 1 << 39
+
+
+def train_seed_base(seed: int) -> int:
+    return (int(seed) + 1) << 40
+
+
+@njit(cache=True)
+def rule_actions(code, params, bits, legal, cur, status, rngs, noop, out):
+    """Rule agent ``code``/``params`` for the seat on turn of every running game (others: the no-op).
+
+    ``bits`` uint8[B, P, hle_dim] and ``legal`` uint8[B, P, A] in true colours, ``rngs`` uint64[B, P, 1] the
+    seats' SplitMix64 states (advanced in place), ``out`` int64[B, P]."""
+    for g in range(bits.shape[0]):
+        for p in range(bits.shape[1]):
+            out[g, p] = noop
+        if status[g] == RUNNING:
+            c = cur[g]
+            out[g, c] = rule_act(code, params, bits[g, c], legal[g, c], rngs[g, c])
+
+
+@njit(cache=True)
+def _seat_rngs(seeds, which, P, rngs):
+    for g in range(seeds.shape[0]):
+        if which[g]:
+            for p in range(P):
+                rngs[g, p, 0] = agent_rng_seed(seeds[g], p)
+
+
+@dataclass
+class ActorStats:
+    env_steps: int = 0  # game-steps (one move of one game)
+    episodes: int = 0
+    score_sum: float = 0.0
+    recent: list = field(default_factory=list)
+
+    def mean_recent(self) -> float:
+        return float(np.mean(self.recent)) if self.recent else float("nan")
+
+
+class SelfPlayActor:
+    """B self-play games feeding ``agent``'s replay (see the module docstring).
+
+    ``teacher``: a rule agent that plays every seat instead of the network (behaviour-cloning data);
+    ``explore``: epsilon-greedy acting; ``store``: write experience into the agent's replay."""
+
+    def __init__(
+        self,
+        agent: R2D2Agent,
+        num_games: int,
+        seed_base: int,
+        *,
+        teacher: RuleAgentSpec | None = None,
+        explore: bool = True,
+        store: bool = True,
+        other_play: bool | None = None,
+        max_games: int | None = None,
+    ):
+        self.agent, self.cfg = agent, agent.config
+        self.B, self.P = int(num_games), agent.game.players
+        self.game = GameConfig(players=self.P, max_moves=self.cfg.seq_len)
+        self.engine = HanabiEngine(self.game, self.B)
+        self.teacher, self.explore, self.store = teacher, explore, store
+        self.other_play = self.cfg.other_play if other_play is None else other_play
+        self.vdn = self.cfg.method == "vdn"
+        self.seats_per_item = self.P if self.vdn else 1
+        self.next_seed = int(seed_base)
+        self.max_games = max_games
+        self.games_started = 0
+        self.stats = ActorStats()
+        self.ctx = agent.new_context(self.B * self.P)
+        A, la = self.game.num_actions, self.game.last_action_dim
+        self.noop = self.game.noop
+        self._bits = np.zeros((self.B, self.P, self.game.hle_dim), np.uint8)
+        self._legal = np.zeros((self.B, self.P, A), np.uint8)
+        self._greedy_bits = np.zeros((self.B, self.P, la), np.uint8)
+        self._out = np.zeros((self.B, self.P), np.int64)
+        self.perms = op.identity_perms(self.B, self.P) if self.other_play else None
+        self.rngs = np.zeros((self.B, self.P, 1), np.uint64)
+        self.live = np.ones(self.B, dtype=np.bool_)  # rows still playing (False once max_games is reached)
+        seeds = self._take_seeds(self.B)
+        self.engine.reset(seeds)
+        self._on_deal(seeds, np.ones(self.B, dtype=np.bool_))
+        self.first = np.ones(self.B, dtype=np.bool_)
+        if teacher is not None:
+            self.code = int(teacher.code)
+            self.params = teacher.params_array()
+
+    def _take_seeds(self, n: int) -> np.ndarray:
+        s = np.arange(self.next_seed, self.next_seed + n, dtype=np.uint64)
+        self.next_seed += n
+        self.games_started += n
+        return s
+
+    def _on_deal(self, seeds: np.ndarray, which: np.ndarray) -> None:
+        if self.other_play:
+            op.sample_perms(seeds, self.P, out=self.perms, which=which)
+        if self.teacher is not None:
+            _seat_rngs(seeds, which, self.P, self.rngs)
+        self._greedy_bits[which] = 0
+
+    @property
+    def done_all(self) -> bool:
+        return not self.live.any()
+
+    def run(self, steps: int) -> int:
+        """``steps`` engine steps of all games; returns episodes pushed into the replay."""
+        pushed = 0
+        for _ in range(steps):
+            if self.done_all:
+                break
+            pushed += self.step()
+        return pushed
+
+    def step(self) -> int:
+        eng, B, P, cfg, game = self.engine, self.B, self.P, self.cfg, self.game
+        bits = ob.encode_hle(eng, out=self._bits, perm=self.perms)
+        legal = ob.legal_mask(eng, out=self._legal, perm=self.perms)
+        cur = eng.cur_player.astype(np.int64)
+        running = eng.status == RUNNING
+        if self.teacher is not None:
+            tb = eng.encode_hle() if self.other_play else bits
+            tl = eng.legal_mask() if self.other_play else legal
+            rule_actions(
+                self.code, self.params, tb, tl, eng.state.cur, eng.state.status, self.rngs, self.noop, self._out
+            )
+            true_actions = self._out.copy()
+            if self.other_play:
+                actions = np.empty_like(true_actions)
+                for p in range(P):
+                    op.moves_to_perm(true_actions[:, p], np.full(B, p, np.int8), self.perms, eng.cfg, actions[:, p])
+            else:
+                actions = true_actions
+            greedy_true = true_actions[np.arange(B), cur]
+        else:
+            gb = self._greedy_bits.reshape(B * P, -1) if cfg.sad else None
+            x = sad_from_hle(bits.reshape(B * P, -1), game, gb)
+            first_rows = np.repeat(self.first, P)
+            a = self.agent.act_rows(x, legal.reshape(B * P, -1), first_rows, self.ctx, self.explore)
+            actions = a.reshape(B, P)
+            true_actions = ob.to_true_actions(eng, actions, self.perms) if self.other_play else actions
+            g_seat = self.ctx.greedy.reshape(B, P)[np.arange(B), cur]
+            greedy_true = ob.to_true_moves(eng, g_seat, self.perms) if self.other_play else g_seat
+        greedy_true = np.where(running, greedy_true, -1)
+        step = None
+        if self.store:
+            step = {
+                "obs": np.packbits(bits, axis=-1),
+                "legal": np.packbits(legal, axis=-1),
+                "action": actions.astype(np.int8),
+            }
+            if cfg.sad:
+                step["greedy"] = np.packbits(self._greedy_bits, axis=-1)
+            if cfg.aux_weight > 0:
+                step["aux"] = np.packbits(ob.own_hand_trinary(eng), axis=-1)
+        if cfg.sad:
+            nxt = ob.greedy_section(eng, greedy_true, perm=self.perms)
+            self._greedy_bits[...] = nxt > 0.5
+        score_before = eng.score.astype(np.int16)
+        reward, done = eng.step(true_actions)
+        reward = np.rint(reward).astype(np.int16)
+        trunc = eng.status == TRUNCATED
+        if cfg.truncation_penalty and trunc.any():
+            reward[trunc] = -score_before[trunc]
+        done = done & self.live
+        n_run = int((running & self.live).sum())
+        self.stats.env_steps += n_run
+        pushed = 0
+        if self.store:
+            step["reward"] = reward.astype(np.int8)
+            if self.vdn:
+                pushed = self.agent.observe_packed(step, self.first & self.live, done, seats=P)
+            else:
+                flat = {
+                    k: (v.reshape(B * P, 1, *v.shape[2:]) if k != "reward" else np.repeat(v, P))
+                    for k, v in step.items()
+                }
+                pushed = self.agent.observe_packed(flat, np.repeat(self.first & self.live, P), np.repeat(done, P), 1)
+        self.first[:] = False
+        if done.any():
+            fin = eng.score[done].astype(np.float64)
+            fin[trunc[done]] = 0.0
+            self.stats.episodes += int(done.sum())
+            self.stats.score_sum += float(fin.sum())
+            self.stats.recent = (self.stats.recent + fin.tolist())[-1000:]
+            again = done.copy()
+            if self.max_games is not None:
+                left = max(0, self.max_games - self.games_started)
+                idx = np.flatnonzero(done)
+                stop = idx[left:]
+                again[stop] = False
+                self.live[stop] = False
+            if again.any():
+                seeds = np.zeros(B, dtype=np.uint64)
+                seeds[again] = self._take_seeds(int(again.sum()))
+                eng.reset(seeds, where=again)
+                self._on_deal(seeds, again)
+                self.first[again] = True
+        return pushed
+
+
+# ---------------------------------------------------------------------------------------------- evaluation
+def evaluate_selfplay(
+    agent: R2D2Agent, num_games: int = 1000, seed0: int = EVAL_SEED0, batch: int = 1000, bomb_score: str = "zero"
+) -> dict:
+    """Greedy self-play of ``agent`` with itself on deals ``seed0 .. seed0 + num_games - 1`` (bomb 0 unless
+    ``bomb_score="keep"``, no move cap, no colour permutation, epsilon 0). Returns mean, s.e.m., perfect-game
+    rate and the scores."""
+    game = GameConfig(players=agent.game.players, bomb_score=bomb_score)
+    P = game.players
+    scores = []
+    for start in range(0, num_games, batch):
+        n = min(batch, num_games - start)
+        eng = HanabiEngine(game, n)
+        eng.reset(np.arange(seed0 + start, seed0 + start + n, dtype=np.uint64))
+        ctx = agent.new_context(n * P)
+        first = np.ones(n * P, dtype=np.bool_)
+        greedy_bits = np.zeros((n, P, game.last_action_dim), np.uint8)
+        while not eng.done.all():
+            bits = eng.encode_hle()
+            legal = eng.legal_mask()
+            x = sad_from_hle(
+                bits.reshape(n * P, -1), game, greedy_bits.reshape(n * P, -1) if agent.config.sad else None
+            )
+            a = agent.act_rows(x, legal.reshape(n * P, -1), first, ctx, explore=False).reshape(n, P)
+            first[:] = False
+            if agent.config.sad:
+                cur = eng.cur_player.astype(np.int64)
+                g = np.where(eng.status == RUNNING, a[np.arange(n), cur], -1)
+                greedy_bits[...] = ob.greedy_section(eng, g) > 0.5
+            eng.step(a)
+        scores.append(eng.score.astype(np.float64))
+    s = np.concatenate(scores)
+    return {
+        "games": int(num_games),
+        "seed0": int(seed0),
+        "mean": float(s.mean()),
+        "sem": float(s.std() / np.sqrt(len(s))),
+        "perfect": float((s == 25).mean()),
+        "scores": s,
+    }
+
+
+# ---------------------------------------------------------------------------------------------- the recipe
+@dataclass
+class TrainResult:
+    agent: R2D2Agent
+    self_play: dict
+    env_steps: int
+    teacher_steps: int
+    updates: int
+    bc_updates: int
+    wall_s: float
+    history: list
+
+
+def parse_init(init: str | None) -> RuleAgentSpec | None:
+    """``None``/``"none"``/``"r2d2:..."`` (no teacher) or ``"bc:AGENT_ID"`` (a rule agent id) -> the teacher."""
+    if init in (None, "", "none") or init.startswith("r2d2:"):
+        return None
+    if not init.startswith("bc:"):
+        raise LhBenchError(f"--init must be none, bc:RULE_AGENT_ID or r2d2:AGENT_ID, got {init!r}", 2)
+    try:
+        return get_rule_agent(init[3:])
+    except KeyError as exc:
+        raise LhBenchError(str(exc.args[0]), 2) from None
+
+
+def resolve_r2d2_init(init: str, weights_dir) -> tuple[Path, str]:
+    """``r2d2:AGENT_ID`` -> (weights file, sha256) from ``<weights_dir>/learned.yaml``; the file must match."""
+    import yaml
+
+    aid = init[len("r2d2:") :]
+    manifest = Path(weights_dir) / "learned.yaml"
+    entries = (yaml.safe_load(manifest.read_text()) or {}).get("agents", []) if manifest.exists() else []
+    for e in entries:
+        if e.get("id") == aid:
+            return Path(weights_dir) / f"{aid}.pt", str(e["sha256"])
+    raise LhBenchError(f"--init {init}: no agent {aid!r} in {manifest}", 2)
+
+
+def warm_start_from(agent: R2D2Agent, path: Path, sha256: str) -> None:
+    """Copy a trained agent's network into ``agent`` (same architecture). A non-SAD source into a SAD agent:
+    the first layer's 55 extra input columns (the greedy-action section) start at zero, so the copied policy
+    is unchanged until training uses them."""
+    from lh_bench.agents.r2d2_agent import load_r2d2_policy
+
+    src = load_r2d2_policy(path, sha256, device="cpu")
+    sd = src.online.state_dict()
+    dst = agent.online.state_dict()
+    for k, v in dst.items():
+        w = sd.get(k)
+        if w is None:
+            raise LhBenchError(f"warm start from {path}: parameter {k} missing (another architecture?)", 2)
+        if w.shape == v.shape:
+            dst[k] = w.clone()
+        elif k == "net.0.weight" and w.shape[0] == v.shape[0] and w.shape[1] < v.shape[1]:
+            nw = torch.zeros_like(v)
+            nw[:, : w.shape[1]] = w
+            dst[k] = nw
+        else:
+            raise LhBenchError(f"warm start from {path}: {k} has shape {tuple(w.shape)}, need {tuple(v.shape)}", 2)
+    agent.online.load_state_dict(dst)
+    agent.target.load_state_dict(dst)
+
+
+def behaviour_clone(agent: R2D2Agent, teacher: RuleAgentSpec, seed: int, log=print) -> dict:
+    """Warm start: ``bc_games`` teacher self-play games into a replay, then ``bc_updates`` updates with the TD
+    loss on the teacher's actions plus the large-margin loss (learning rate ``bc_lr``, fresh Adam)."""
+    cfg = agent.config
+    P = agent.game.players
+    div = cfg.items_divisor(P)
+    items = cfg.bc_games * P // div
+    agent.ensure_replay(seats=P if cfg.method == "vdn" else 1, capacity=max(items, 1))
+    actor = SelfPlayActor(
+        agent,
+        min(cfg.bc_games, 1024),
+        train_seed_base(seed) + TEACHER_SEED_OFFSET,
+        teacher=teacher,
+        explore=False,
+        max_games=cfg.bc_games,
+    )
+    t0 = time.perf_counter()
+    while not actor.done_all:
+        actor.run(64)
+    gen_s = time.perf_counter() - t0
+    log(
+        f"bc: {actor.stats.episodes} {teacher.id} self-play games "
+        f"(mean {actor.stats.score_sum / max(1, actor.stats.episodes):.2f}), {len(agent.replay)} sequences, "
+        f"{gen_s:.1f}s"
+    )
+    agent.bc_mode = True
+    agent.set_lr(cfg.bc_lr)
+    hist = []
+    t0 = time.perf_counter()
+    acc: dict[str, float] = {}
+    n_acc = 0
+    every = max(1, min(100, cfg.bc_updates))
+    for i in range(cfg.bc_updates):
+        for k, v in agent.update().items():
+            acc[k] = acc.get(k, 0.0) + v
+        n_acc += 1
+        if (i + 1) % every == 0 or i + 1 == cfg.bc_updates:
+            row = {k: v / n_acc for k, v in acc.items()}
+            row["update"] = i + 1
+            row["s"] = time.perf_counter() - t0
+            hist.append(row)
+            log(
+                f"bc update {i + 1}/{cfg.bc_updates}: loss {row['loss']:.3f} agree {row.get('bc_agreement', 0):.3f} "
+                f"({row['s']:.0f}s)"
+            )
+            acc, n_acc = {}, 0
+    agent.bc_mode = False
+    agent.drop_replay()
+    agent.set_lr(cfg.lr)
+    return {
+        "teacher": teacher.id,
+        "games": actor.stats.episodes,
+        "teacher_steps": actor.stats.env_steps,
+        "history": hist,
+    }
+
+
+def train_selfplay(
+    config: R2D2Config,
+    seed: int = 0,
+    *,
+    init: str | None = None,
+    device: str = "auto",
+    log=print,
+    eval_games: int | None = None,
+    weights_dir: str | Path = ".",
+) -> TrainResult:
+    """Train one agent by self-play (with an optional ``bc:AGENT`` warm start) and measure its self-play score."""
+    t_start = time.perf_counter()
+    teacher = parse_init(init)
+    agent = R2D2Agent(config, device=device, seed=seed)
+    if init and init.startswith("r2d2:"):
+        path, sha = resolve_r2d2_init(init, weights_dir)
+        warm_start_from(agent, path, sha)
+        log(f"warm start from {path} (sha256 {sha[:12]}...)")
+    history: list = []
+    teacher_steps, bc_updates = 0, 0
+    if teacher is not None and config.bc_updates > 0:
+        bc = behaviour_clone(agent, teacher, seed, log)
+        teacher_steps, bc_updates = bc["teacher_steps"], agent.num_updates
+        sp = evaluate_selfplay(agent, min(200, config.eval_games), seed0=EVAL_SEED0 + 100_000)
+        log(f"after warm start: greedy self-play {sp['mean']:.2f} on {sp['games']} validation deals")
+        history.append({"phase": "bc", "updates": agent.num_updates, "sp_val": sp["mean"], "log": bc["history"]})
+    env_steps = 0
+    if config.total_updates > 0:
+        actor = SelfPlayActor(agent, config.num_games, train_seed_base(seed))
+        agent.ensure_replay(seats=actor.seats_per_item, rows=actor.B * (1 if actor.vdn else actor.P))
+        t0 = time.perf_counter()
+        while not agent.ready():
+            actor.run(config.act_steps_per_round)
+        log(
+            f"rl: replay warm-up {len(agent.replay)} items, {actor.stats.env_steps} steps, "
+            f"{time.perf_counter() - t0:.0f}s"
+        )
+        rl_done, n_acc = 0, 0
+        acc: dict[str, float] = {}
+        t0 = time.perf_counter()
+        while rl_done < config.total_updates:
+            actor.run(config.act_steps_per_round)
+            for _ in range(config.updates_per_round):
+                for k, v in agent.update().items():
+                    acc[k] = acc.get(k, 0.0) + v
+                n_acc += 1
+                rl_done += 1
+                if rl_done % config.eval_every == 0 or rl_done == config.total_updates:
+                    sp = evaluate_selfplay(agent, min(200, config.eval_games), seed0=EVAL_SEED0 + 100_000)
+                    row = {k: v / max(1, n_acc) for k, v in acc.items()}
+                    row.update(
+                        phase="rl",
+                        updates=rl_done,
+                        env_steps=actor.stats.env_steps,
+                        train_score=actor.stats.mean_recent(),
+                        sp_val=sp["mean"],
+                        s=time.perf_counter() - t0,
+                    )
+                    history.append(row)
+                    log(
+                        f"rl update {rl_done}/{config.total_updates}: train-game score {row['train_score']:.2f}, "
+                        f"greedy self-play {sp['mean']:.2f} ({sp['games']} validation deals), "
+                        f"{actor.stats.env_steps} steps, {row['s']:.0f}s"
+                    )
+                    acc, n_acc = {}, 0
+                if rl_done >= config.total_updates:
+                    break
+        env_steps = actor.stats.env_steps
+    n_eval = config.eval_games if eval_games is None else eval_games
+    sp = evaluate_selfplay(agent, n_eval)
+    log(f"final greedy self-play on deals {EVAL_SEED0}..{EVAL_SEED0 + n_eval - 1}: {sp['mean']:.3f} +- {sp['sem']:.3f}")
+    return TrainResult(
+        agent=agent,
+        self_play=sp,
+        env_steps=env_steps,
+        teacher_steps=teacher_steps,
+        updates=agent.num_updates - bc_updates,
+        bc_updates=bc_updates,
+        wall_s=time.perf_counter() - t_start,
+        history=history,
+    )

@@ -1,0 +1,155 @@
+"""``lh-bench bench train``: R2D2 training throughput on this machine.
+
+Measures, for one architecture Type and method:
+
+- the act loop (:class:`~lh_bench.harness.selfplay.SelfPlayActor`: encode every seat, batched network inference
+  over all B*P rows, epsilon-greedy, engine step, packed storage into the episode builder): env steps/s;
+- pure network inference on the same batch (the same rows and recurrent state, tensors already built), the
+  same number of calls: the loop's *overhead* is ``(t_loop - t_net) / t_net``;
+- learner updates/s (prioritized sample, decode of the packed observations, double-Q loss, backward, Adam);
+- replay memory for the paper's buffer sizes.
+
+``register_bench_train(bench_subparsers)`` adds ``train`` to ``lh-bench bench``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+
+def register_bench_train(bench_subparsers) -> None:
+    p = bench_subparsers.add_parser("train", help="R2D2 act-loop steps/s, updates/s, harness overhead, replay bytes")
+    p.add_argument("--type", type=int, default=1, choices=range(1, 6), metavar="1..5", help="architecture Type")
+    p.add_argument("--method", default="iql", help="iql | vdn | sad (+op, +aux), default iql")
+    p.add_argument("--games", type=int, default=128, help="games in the act loop (default 128)")
+    p.add_argument("--steps", type=int, default=64, help="timed act-loop steps (default 64)")
+    p.add_argument("--updates", type=int, default=20, help="timed updates (default 20)")
+    p.add_argument("--batch", type=int, default=32, help="sequences per update (default 32)")
+    p.add_argument("--device", default="auto", help="auto | cpu | cuda")
+    p.add_argument("--threads", type=int, default=0, help="torch threads (default: torch's choice)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=run_bench_train)
+
+
+def measure(
+    type_: int = 1,
+    method: str = "iql",
+    games: int = 128,
+    steps: int = 64,
+    updates: int = 20,
+    batch: int = 32,
+    device: str = "auto",
+    threads: int = 0,
+) -> dict:
+    import numpy as np
+    import torch
+
+    from lh_bench.agents.r2d2_agent import R2D2Agent
+    from lh_bench.agents.r2d2_config import make_config, parse_method
+    from lh_bench.agents.replay import replay_bytes
+    from lh_bench.harness.selfplay import SelfPlayActor
+    from lh_bench.suite.packing import sad_from_hle
+
+    cfg = make_config(
+        "cpu_small",
+        type=type_,
+        **parse_method(method),
+        num_games=games,
+        batch_size=batch,
+        replay_capacity=max(4 * batch, 1024),
+        burn_in=max(2 * batch, 64),
+        torch_threads=threads,
+    )
+    agent = R2D2Agent(cfg, device=device, seed=0)
+    actor = SelfPlayActor(agent, games, seed_base=1 << 40)
+    rows = actor.B * (1 if actor.vdn else actor.P)
+    agent.ensure_replay(seats=actor.seats_per_item, rows=rows)
+    actor.run(8)  # compile / warm up
+    sync = torch.cuda.synchronize if agent.device.type == "cuda" else (lambda: None)
+    s0 = actor.stats.env_steps
+    sync()
+    t0 = time.perf_counter()
+    actor.run(steps)
+    sync()
+    t_loop = time.perf_counter() - t0
+    env_steps = actor.stats.env_steps - s0
+
+    # pure network inference on the same rows (real observations of the current state)
+    game = actor.game
+    bits = actor.engine.encode_hle().reshape(games * game.players, -1)
+    gb = np.zeros((bits.shape[0], game.last_action_dim), np.uint8) if cfg.sad else None
+    x = torch.from_numpy(sad_from_hle(bits, game, gb)).to(agent.device)
+    legal = torch.from_numpy(actor.engine.legal_mask().reshape(bits.shape[0], -1)).to(agent.device).float()
+    hid = actor.ctx.hid.clone()
+    with torch.no_grad():
+        agent.online.act(x, legal, hid)
+        sync()
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            _, hid = agent.online.act(x, legal, hid)
+        sync()
+    t_net = time.perf_counter() - t0
+
+    while not agent.ready():
+        actor.run(8)
+    agent.update()  # warm up
+    sync()
+    t0 = time.perf_counter()
+    for _ in range(updates):
+        agent.update()
+    sync()
+    t_upd = time.perf_counter() - t0
+    item_seats = actor.seats_per_item
+    return {
+        "type": type_,
+        "method": cfg.method_name,
+        "architecture": cfg.arch_label(),
+        "device": str(agent.device),
+        "torch_threads": torch.get_num_threads(),
+        "games": games,
+        "rows": games * game.players,
+        "act_steps": steps,
+        "env_steps_per_s": env_steps / t_loop,
+        "loop_s_per_step": t_loop / steps,
+        "net_s_per_step": t_net / steps,
+        "overhead_vs_net": (t_loop - t_net) / t_net,
+        "updates": updates,
+        "batch_items": cfg.effective(game.players)["batch_size"] if item_seats > 1 else batch,
+        "updates_per_s": updates / t_upd,
+        "replay": {
+            "iql_32768_sad_aux": replay_bytes(32768, 80, 1, True, True),
+            "iql_32768_plain": replay_bytes(32768, 80, 1, False, False),
+            "iql_65536_plain": replay_bytes(65536, 80, 1, False, False),
+            "vdn_65536_sad_aux": replay_bytes(65536, 80, 2, True, True),
+        },
+    }
+
+
+def run_bench_train(args) -> int:
+    from lh_bench.errors import LhBenchError
+
+    if args.games < 1 or args.steps < 1 or args.updates < 1 or args.batch < 1:
+        raise LhBenchError("--games, --steps, --updates and --batch must be >= 1", 2)
+    try:
+        res = measure(
+            args.type, args.method, args.games, args.steps, args.updates, args.batch, args.device, args.threads
+        )
+    except ValueError as exc:
+        raise LhBenchError(str(exc), 2) from None
+    if args.json:
+        print(json.dumps(res, indent=2))
+        return 0
+    print(f"{res['method']} {res['architecture']} on {res['device']} ({res['torch_threads']} torch threads)")
+    print(
+        f"act loop: {res['games']} games ({res['rows']} rows): {res['env_steps_per_s']:,.0f} env steps/s, "
+        f"{res['loop_s_per_step'] * 1e3:.1f} ms/step vs network alone {res['net_s_per_step'] * 1e3:.1f} ms "
+        f"-> overhead {100 * res['overhead_vs_net']:.1f}%"
+    )
+    print(f"learner: {res['updates_per_s']:.2f} updates/s at {res['batch_items']} sequences per update")
+    for name, r in res["replay"].items():
+        print(
+            f"replay {name}: {r['bytes_per_item']:,} B/sequence ({r['bytes_per_step_seat']:.1f} B per step and seat), "
+            f"{r['total_mib']:,.1f} MiB for {r['capacity']:,} sequences"
+        )
+    return 0

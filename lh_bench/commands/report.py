@@ -1,0 +1,101 @@
+"""``lh-bench report RUN_DIR...``: the paper's Table 1 and Table 2 (and its figures) from any runs.
+
+Runs of the same task, budget and method (the learner's class name and optimizer) are pooled over their seeds;
+a run directory may itself hold several seeds. Tables go to stdout or ``--out`` as Markdown, LaTeX (a complete
+booktabs document; ``--fragment`` for the table environments only), CSV (one line per cell, raw numbers) or
+HTML; ``--figures DIR`` also writes the figures (PNG and PDF). See docs/reports.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from lh_bench.errors import LhBenchError
+
+SUFFIX_FORMATS = {".md": "md", ".markdown": "md", ".tex": "latex", ".csv": "csv", ".html": "html", ".htm": "html"}
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "report",
+        help="Table 1 / Table 2 and figures from run directories",
+        description="Build the paper's Table 1 (A_T, F_T zero-/few-shot per method) and Table 2 (SP, Intra-CP, "
+        "Inter-CP of the learner before/after) from run directories or results.json files, mean +- 95% CI over "
+        "seeds; optionally the figures (Figure 3 panels, GIS per task, Figure 2 CP panels).",
+    )
+    p.add_argument("runs", nargs="+", metavar="RUN", help="run directories, results.json files or folders of them")
+    p.add_argument("--format", choices=("md", "latex", "csv", "html"), default=None,
+                   help="output format (default: from the --out suffix, else md)")  # fmt: skip
+    p.add_argument("--out", metavar="FILE", default=None, help="write the tables here (default stdout)")
+    p.add_argument("--figures", metavar="DIR", default=None, help="also write the figures (PNG and PDF) into DIR")
+    p.add_argument("--tables", default="1,2", help="which tables, comma-separated (default 1,2; '' for none)")
+    p.add_argument("--digits", type=int, default=2, help="decimals in the tables (default 2)")
+    p.add_argument("--a-metric", choices=("A", "current"), default="A",
+                   help="A_T of Table 1: final average score over all partners (A, default) or the score with "
+                   "the last partner (current, what the paper's notebook prints)")  # fmt: skip
+    p.add_argument("--forgetting", choices=("F", "F_end_of_task"), default="F",
+                   help="F_T reference: running max of earlier tasks (F, the paper's code) or the end-of-task "
+                   "score")  # fmt: skip
+    p.add_argument("--fragment", action="store_true", help="LaTeX: only the table environments, no document")
+    p.add_argument("--smooth", type=int, default=1, metavar="N", help="moving average over N checkpoints in plots")
+    p.add_argument("--title", default=None, help="document title (md, html, latex)")
+    p.set_defaults(func=run)
+
+
+def _tables(spec: str) -> list[int]:
+    out = []
+    for part in (s.strip() for s in spec.split(",")):
+        if not part:
+            continue
+        if part not in ("1", "2"):
+            raise LhBenchError(f"--tables: expected 1 and/or 2, got {part!r}", 2)
+        out.append(int(part))
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    from lh_bench.reports.grouping import group_runs
+    from lh_bench.reports.render import render
+    from lh_bench.reports.results_io import load_sources
+    from lh_bench.reports.tables import table1, table2
+
+    if not 0 <= args.digits <= 8:
+        raise LhBenchError(f"--digits must be in 0..8, got {args.digits}", 2)
+    if args.smooth < 1:
+        raise LhBenchError(f"--smooth must be >= 1, got {args.smooth}", 2)
+    which = _tables(args.tables)
+    fmt = args.format or (SUFFIX_FORMATS.get(Path(args.out).suffix.lower(), "md") if args.out else "md")
+    groups = group_runs(load_sources(args.runs))
+    for g in groups:
+        if g.incomplete:
+            print(
+                f"lh-bench: warning: {g.label} on {g.task}: incomplete seeds {g.incomplete} left out", file=sys.stderr
+            )
+    if not any(g.n for g in groups):
+        raise LhBenchError("no complete seed in the runs given; nothing to report", 2)
+    groups = [g for g in groups if g.n]
+    tables = []
+    if 1 in which:
+        tables.append(table1(groups, digits=args.digits, a_metric=args.a_metric, forgetting=args.forgetting))
+    if 2 in which:
+        tables.append(table2(groups, digits=args.digits))
+    if tables:
+        text = render(tables, fmt, title=args.title, standalone=not args.fragment)
+        if args.out:
+            out = Path(args.out)
+            try:
+                out.parent.mkdir(parents=True, exist_ok=True)
+                out.write_text(text, encoding="utf-8")
+            except OSError as exc:
+                raise LhBenchError(f"{out}: cannot write ({exc.strerror or exc})", 2) from None
+            print(f"tables: {out}", file=sys.stderr)
+        else:
+            sys.stdout.write(text)
+    if args.figures:
+        from lh_bench.reports.figures import write_figures
+
+        files = write_figures(groups, args.figures, smooth_window=args.smooth)
+        print(f"figures: {len(files)} file(s) in {args.figures}", file=sys.stderr)
+    return 0

@@ -1,0 +1,119 @@
+"""Reading ``lh-bench run`` outputs for reports: run directories, ``results.json`` files, folders of them.
+
+A *source* given on the command line is one of
+
+- a run directory (holds ``results.json``; its ``manifest.json`` and ``spec.yaml`` are read when present);
+- a results file (any ``*.json`` with the ``results.json`` layout; a ``manifest.json`` / ``spec.yaml`` beside it
+  is read when the file is called ``results.json``);
+- a folder of those: every run directory below it (any depth) and every results-like ``*.json`` directly in it.
+
+Each is validated against ``harness/results_schema.json`` and returned as a :class:`LoadedRun`. This is the only
+module of the reports that touches the file system for reading; everything downstream works on dicts.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import jsonschema
+import yaml
+
+from lh_bench.errors import LhBenchError
+
+RESULTS = "results.json"
+MANIFEST = "manifest.json"
+SPEC = "spec.yaml"
+
+
+@dataclass
+class LoadedRun:
+    """One ``results.json`` and what was found beside it (``manifest`` / ``spec``: {} when absent)."""
+
+    path: Path
+    results: dict
+    manifest: dict = field(default_factory=dict)
+    spec: dict = field(default_factory=dict)
+
+
+def _read_json(path: Path) -> dict:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise LhBenchError(f"{path}: cannot read ({exc.__class__.__name__}: {exc})", 2) from None
+    except json.JSONDecodeError as exc:
+        raise LhBenchError(f"{path}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})", 2) from None
+
+
+def _read_side(folder: Path) -> tuple[dict, dict]:
+    manifest, spec = {}, {}
+    if (folder / MANIFEST).is_file():
+        try:
+            manifest = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            manifest = {}
+    if (folder / SPEC).is_file():
+        try:
+            spec = yaml.safe_load((folder / SPEC).read_text(encoding="utf-8")) or {}
+        except (OSError, yaml.YAMLError):
+            spec = {}
+    return (manifest if isinstance(manifest, dict) else {}), (spec if isinstance(spec, dict) else {})
+
+
+def load_results_file(path: str | Path) -> LoadedRun:
+    """Read and validate one results file (``LhBenchError`` exit 2 on a missing / invalid file)."""
+    from lh_bench.harness.run_dir import validate_results
+
+    path = Path(path)
+    results = _read_json(path)
+    try:
+        validate_results(results)
+    except jsonschema.ValidationError as exc:
+        where = "/".join(str(p) for p in exc.absolute_path) or "<root>"
+        raise LhBenchError(f"{path}: not a valid results.json ({where}: {exc.message})", 2) from None
+    manifest, spec = _read_side(path.parent) if path.name == RESULTS else ({}, {})
+    return LoadedRun(path=path, results=results, manifest=manifest, spec=spec)
+
+
+def _looks_like_results(path: Path) -> bool:
+    try:
+        d = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    return isinstance(d, dict) and "per_seed" in d and "aggregate" in d
+
+
+def find_results(source: str | Path) -> list[Path]:
+    """The results files a source stands for (see the module docstring), sorted; error if there are none."""
+    src = Path(source)
+    if src.is_file():
+        return [src]
+    if not src.is_dir():
+        raise LhBenchError(f"{src}: no such run directory or results file", 2)
+    if (src / RESULTS).is_file():
+        return [src / RESULTS]
+    found = sorted(p for p in src.rglob(RESULTS) if p.is_file())
+    found += sorted(
+        p for p in src.glob("*.json") if p.name != RESULTS and p.name != MANIFEST and _looks_like_results(p)
+    )
+    if not found:
+        raise LhBenchError(f"{src}: holds no results.json (not a run directory, nor a folder of them)", 2)
+    return found
+
+
+def load_sources(sources: Iterable[str | Path]) -> list[LoadedRun]:
+    """Every run of every source, in the order given (a file reached twice is read once)."""
+    seen: set[Path] = set()
+    out: list[LoadedRun] = []
+    for src in sources:
+        for path in find_results(src):
+            key = path.resolve()
+            if key in seen:
+                continue
+            seen.add(key)
+            out.append(load_results_file(path))
+    if not out:
+        raise LhBenchError("no runs given", 2)
+    return out

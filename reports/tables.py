@@ -1,0 +1,239 @@
+"""The paper's Table 1 and Table 2 built from run groups (pure: no I/O; :mod:`.render` turns them into text).
+
+**Table 1** (LLL benchmark): one row per (task, method, optimizer), the zero-shot and few-shot ``A_T`` and
+``F_T`` of the last checkpoint, /25 (0..1), mean ± half the 95% bootstrap CI over seeds. ``A_T`` is the final
+average score ``A`` (mean over every partner, the paper's definition; ``a_metric="current"`` takes the score
+with the last partner instead, the number ``results/Continual_training.ipynb`` prints); ``F_T`` is the final
+forgetting ``F`` against the running maximum of the earlier tasks (the paper's code; ``forgetting=
+"F_end_of_task"`` takes the end-of-task reference instead). Rows: Adam methods, then SGD methods, then the
+others, multi-task (``MTL*``) last within each; best values in bold (highest A_T, lowest F_T) when there are
+two rows or more.
+
+**Table 2** (comparison with MARL methods): for each group, the learner before continual training and after
+it (one before-row for consecutive groups whose initial learner scored the same on the same seeds, as the
+R2D2 baselines do from one seeded initial network), in points (0..25) like the paper: SP (score with a copy
+of itself), Intra-CP (mean over the agents of its own pool family among partners and held-out agents),
+Inter-CP (mean over the held-out agents), each mean ± half CI, the after-row with its change ``(↑ d)`` /
+``(↓ d)`` (difference of the seed means), and the paper's Limitations codes (:func:`~.grouping.limitations`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from lh_bench.harness import metrics
+
+from .grouping import NO_OPTIMIZER, RunGroup, Stat, final_stat, limitations
+
+UP, DOWN = "up", "down"
+
+
+@dataclass(frozen=True)
+class Column:
+    """``title``: plain text, or a math expression with ``_`` subscripts when ``math`` (``A_T``);
+    ``group``: a spanning header above it (``Zero-shot``); ``arrow``: ``up`` / ``down`` (better direction)."""
+
+    key: str
+    title: str
+    group: str | None = None
+    arrow: str | None = None
+    math: bool = False
+    numeric: bool = False
+    wrap: str | None = None  # LaTeX: a paragraph column of this width (e.g. "6cm") for long labels
+
+
+@dataclass(frozen=True)
+class Text:
+    text: str
+
+
+@dataclass(frozen=True)
+class Num:
+    """A statistic to print with ``digits`` decimals; ``delta`` (after - before) printed as ``(↑ d)``."""
+
+    stat: Stat
+    digits: int = 2
+    delta: float | None = None
+    bold: bool = False
+
+
+Cell = Text | Num
+
+
+@dataclass
+class Row:
+    cells: dict[str, Cell]
+    meta: dict = field(default_factory=dict)
+    rule_above: bool = False  # a \midrule (a section break) before this row
+
+
+@dataclass
+class Table:
+    name: str
+    title: str
+    caption: str
+    columns: list[Column]
+    rows: list[Row]
+    notes: list[str] = field(default_factory=list)
+
+
+# ------------------------------------------------------------------------------------------ helpers
+def _opt_rank(opt: str) -> int:
+    return {"Adam": 0, "SGD": 1}.get(opt, 2)
+
+
+def order_groups(groups: Sequence[RunGroup]) -> list[RunGroup]:
+    """Tasks in order of first appearance; within a task Adam, SGD, others; multi-task last; else input order."""
+    task_pos: dict[tuple, int] = {}
+    for g in groups:
+        task_pos.setdefault((g.task, g.task_version, g.budget), len(task_pos))
+    idx = {id(g): i for i, g in enumerate(groups)}
+    return sorted(
+        groups,
+        key=lambda g: (
+            task_pos[(g.task, g.task_version, g.budget)], _opt_rank(g.optimizer),
+            g.method.upper().startswith("MTL"), idx[id(g)],
+        ),
+    )  # fmt: skip
+
+
+def _many_tasks(groups: Sequence[RunGroup]) -> bool:
+    return len({(g.task, g.task_version, g.budget) for g in groups}) > 1
+
+
+def _section(prev: RunGroup | None, g: RunGroup) -> bool:
+    if prev is None:
+        return False
+    if (prev.task, prev.task_version, prev.budget) != (g.task, g.task_version, g.budget):
+        return True
+    if _opt_rank(prev.optimizer) != _opt_rank(g.optimizer):
+        return True
+    return prev.method.upper().startswith("MTL") != g.method.upper().startswith("MTL")
+
+
+def _seeds_text(g: RunGroup) -> str:
+    out = str(g.n)
+    if g.incomplete:
+        out += f" (+{len(g.incomplete)} incomplete)"
+    return out
+
+
+def _mark_best(rows: list[Row], key: str, lower_better: bool) -> None:
+    cand = [(r, r.cells[key]) for r in rows if isinstance(r.cells.get(key), Num) and r.cells[key].stat.mean is not None]
+    if len(cand) < 2:
+        return
+    pick = min if lower_better else max
+    best = pick(c.stat.mean for _, c in cand)
+    for r, c in cand:
+        if round(c.stat.mean, c.digits) == round(best, c.digits):
+            r.cells[key] = Num(c.stat, c.digits, c.delta, bold=True)
+
+
+# ------------------------------------------------------------------------------------------ Table 1
+def table1(
+    groups: Sequence[RunGroup],
+    digits: int = 2,
+    a_metric: str = "A",
+    forgetting: str = "F",
+    bold_best: bool = True,
+) -> Table:
+    """Table 1 (see the module docstring) of ``groups``."""
+    if a_metric not in ("A", "current"):
+        raise ValueError(f"a_metric must be 'A' or 'current', got {a_metric!r}")
+    if forgetting not in ("F", "F_end_of_task"):
+        raise ValueError(f"forgetting must be 'F' or 'F_end_of_task', got {forgetting!r}")
+    groups = order_groups(groups)
+    cols = [Column("task", "Task")] if _many_tasks(groups) else []
+    cols += [Column("method", "Method"), Column("optimizer", "Optimizer"), Column("seeds", "Seeds")]
+    for mode, head in (("zero_shot", "Zero-shot"), ("few_shot", "Few-shot")):
+        cols.append(Column(f"{mode}.A_T", "A_T", head, UP, math=True, numeric=True))
+        cols.append(Column(f"{mode}.F_T", "F_T", head, DOWN, math=True, numeric=True))
+    rows: list[Row] = []
+    prev = None
+    for g in groups:
+        cells: dict[str, Cell] = {
+            "task": Text(g.task_label),
+            "method": Text(g.method),
+            "optimizer": Text("" if g.optimizer == NO_OPTIMIZER else g.optimizer),
+            "seeds": Text(_seeds_text(g)),
+        }
+        for mode in ("zero_shot", "few_shot"):
+            cells[f"{mode}.A_T"] = Num(final_stat(g, f"{mode}.{a_metric}"), digits)
+            cells[f"{mode}.F_T"] = Num(final_stat(g, f"{mode}.{forgetting}"), digits)
+        meta = {"task": g.task, "budget": g.budget, "method": g.method, "optimizer": g.optimizer, "seeds": g.n}
+        rows.append(Row(cells, meta, rule_above=_section(prev, g)))
+        prev = g
+    if bold_best:
+        for tk in {(g.task, g.task_version, g.budget) for g in groups}:
+            sub = [r for r, g in zip(rows, groups) if (g.task, g.task_version, g.budget) == tk]
+            for mode in ("zero_shot", "few_shot"):
+                _mark_best(sub, f"{mode}.A_T", lower_better=False)
+                _mark_best(sub, f"{mode}.F_T", lower_better=True)
+    tasks = ", ".join(sorted({g.task_label for g in groups}))
+    a_text = "average score A over all partners" if a_metric == "A" else "score with the last partner"
+    f_text = "running maximum of earlier tasks" if forgetting == "F" else "end-of-task score"
+    caption = (
+        f"Benchmarking LLL methods on {tasks}: final {a_text} (A_T, higher is better) and forgetting "
+        f"(F_T, against the {f_text}; lower is better), zero-shot and few-shot, scores / 25; "
+        "mean ± half the 95% bootstrap CI over seeds."
+    )
+    return Table("table1", "Table 1: LLL benchmark", caption, cols, rows)
+
+
+# ------------------------------------------------------------------------------------------ Table 2
+CP_KEYS = (("sp", "SP"), ("intra_cp", "Intra-CP"), ("inter_cp", "Inter-CP"))
+
+
+def table2(groups: Sequence[RunGroup], digits: int = 2) -> Table:
+    """Table 2 (see the module docstring) of ``groups``: two rows each (before / after), in points."""
+    groups = order_groups(groups)
+    cols = [Column("task", "Task")] if _many_tasks(groups) else []
+    cols += [Column("method", "Training method", wrap="6cm"), Column("seeds", "Seeds")]
+    cols += [Column(k, title, arrow=UP, numeric=True) for k, title in CP_KEYS]
+    cols.append(Column("limitations", "Limitations"))
+    rows: list[Row] = []
+    scale = metrics.MAX_SCORE
+    shared: tuple | None = None  # identity of the last before-row, and the labels it stands for
+    for i, g in enumerate(groups):
+        learner = g.learner or "learner"
+        before = {k: final_stat(g, f"learner_cp.before.{k}").scaled(scale) for k, _ in CP_KEYS}
+        after = {k: final_stat(g, f"learner_cp.after.{k}").scaled(scale) for k, _ in CP_KEYS}
+        ident = (g.task, g.task_version, g.budget, learner, tuple(g.seed_ids), limitations(g, "before"),
+                 tuple((k, before[k].values) for k, _ in CP_KEYS))  # fmt: skip
+        entries = [("after", f"{learner} + {g.label}", after)]
+        if shared is not None and shared[0] == ident:
+            # the same initial learner (same seeds, same scores) as the row above: one before-row for both
+            shared[1].append(g.label)
+            shared[2].cells["method"] = Text(f"{learner} (before; {', '.join(shared[1])})")
+        else:
+            entries.insert(0, ("before", f"{learner} (before; {g.label})", before))
+        for when, label, stats in entries:
+            cells: dict[str, Cell] = {
+                "task": Text(g.task_label),
+                "method": Text(label),
+                "seeds": Text(_seeds_text(g)),
+                "limitations": Text(limitations(g, when)),
+            }
+            for k, _ in CP_KEYS:
+                delta = None
+                if when == "after" and stats[k].mean is not None and before[k].mean is not None:
+                    delta = stats[k].mean - before[k].mean
+                cells[k] = Num(stats[k], digits, delta)
+            meta = {"task": g.task, "budget": g.budget, "method": g.method, "optimizer": g.optimizer, "when": when}
+            row = Row(cells, meta, rule_above=(when == "before" and i > 0))
+            rows.append(row)
+            if when == "before":
+                shared = (ident, [g.label], row)
+    tasks = ", ".join(sorted({g.task_label for g in groups}))
+    caption = (
+        f"The learner on {tasks} before and after continual training: self-play (SP), cross-play with the agents "
+        "of its own pool family (Intra-CP) and with the held-out agents (Inter-CP), in points (0..25), mean ± half "
+        "the 95% bootstrap CI over seeds; (↑/↓ d) is the change after continual training. Limitations: C "
+        "centralised training, GA greedy action shared, L true card labels, SYM game symmetries, P pre-trained "
+        "partners in sequence, UP all pre-trained partners at once."
+    )
+    notes = []
+    if any(final_stat(g, "learner_cp.before.intra_cp").mean is None for g in groups):
+        notes.append("Intra-CP is undefined (-) where no partner or held-out agent shares the learner's family.")
+    return Table("table2", "Table 2: the learner before / after continual training", caption, cols, rows, notes)
