@@ -50,6 +50,9 @@ def register(subparsers) -> None:
         help="comma-separated method parts, e.g. 'sad,aux': leave out every agent whose method has one (= has:TOKEN)",
     )
     make.add_argument("--held-out", type=int, default=0, metavar="K2", help="also choose K2 held-out agents")
+    make.add_argument(
+        "--not-held-out", nargs="+", default=[], metavar="ID", help="agent ids never to pick as held-out agents"
+    )
     make.add_argument("--diversity-weight", type=float, default=None, metavar="W", help="hard rule weight in [0, 1]")
     make.add_argument("--id", dest="task_id", metavar="ID", help="task id (default DIFFICULTY-K)")
     make.add_argument("--encoding", default="sad", choices=("hle", "sad", "sad_greedy"), help="learner encoding")
@@ -77,6 +80,8 @@ def _command_line(args: argparse.Namespace) -> str:
         parts += ["--exclude-method-with", args.exclude_method_with]
     if args.held_out:
         parts += ["--held-out", str(args.held_out)]
+    if args.not_held_out:
+        parts += ["--not-held-out", *args.not_held_out]
     if args.diversity_weight is not None:
         parts += ["--diversity-weight", repr(args.diversity_weight)]
     return shlex.join(parts)
@@ -124,7 +129,9 @@ def make_spec_text(args: argparse.Namespace) -> str:
             M, ids, args.learner, args.difficulty, args.partners, exclude, groups, diversity_weight=weight
         )
         held_out = (
-            task_derive.derive_held_out(M, ids, args.learner, args.held_out, taken=partners, groups=groups)
+            task_derive.derive_held_out(
+                M, ids, args.learner, args.held_out, taken=[*partners, *args.not_held_out], groups=groups
+            )
             if args.held_out
             else []
         )
