@@ -250,23 +250,6 @@ class CLLearner(R2D2Agent):
             return torch.optim.SGD(self.online.parameters(), lr=lr, momentum=self.cl.sgd_momentum)
         return torch.optim.Adam(self.online.parameters(), lr=lr, eps=self.cl.adam_eps)
 
-    def _pin_threads(self) -> None:
-        """Re-apply ``torch_threads`` before torch work. Numba's ``omp`` threading layer shares the OpenMP
-        runtime with torch, so every parallel Numba kernel (the SAD encoder, ``sad_from_hle``) resets torch's
-        intra-op thread count to Numba's; on a busy 2-core machine 2 torch threads made a small LSTM's update
-        5-50x slower."""
-        n = self.cl.torch_threads
-        if n > 0 and torch.get_num_threads() != n:
-            torch.set_num_threads(n)
-
-    def act_rows(self, x, legal, first, ctx, explore):
-        self._pin_threads()
-        return super().act_rows(x, legal, first, ctx, explore)
-
-    def loss(self, batch, weights):
-        self._pin_threads()
-        return super().loss(batch, weights)
-
     def _dropout_hook(self, module, inputs, output):
         if not self._dropout_on:
             return None

@@ -78,8 +78,7 @@ class R2D2Agent:
         self.game = game or GameConfig()
         self.device = resolve_device(device)
         self.seed = int(seed)
-        if self.config.torch_threads > 0:
-            torch.set_num_threads(self.config.torch_threads)
+        self._pin_threads()
         self.in_dim = self.game.sad_dim + (self.game.last_action_dim if self.config.sad else 0)
         self.num_actions = self.game.num_actions
         self.noop = self.game.noop
@@ -149,11 +148,21 @@ class R2D2Agent:
     def new_context(self, rows: int) -> RowContext:
         return RowContext(self.online, rows, self.device)
 
+    def _pin_threads(self) -> None:
+        """Re-apply ``torch_threads`` before torch work. Numba's ``omp`` threading layer shares the OpenMP
+        runtime with torch, so every parallel Numba kernel (the engine's batch drivers, ``sad_from_hle``) resets
+        torch's intra-op thread count to Numba's; two spinning torch threads per process made two 1-thread
+        trainings side by side on 2 cores several times slower."""
+        n = self.config.torch_threads
+        if n > 0 and torch.get_num_threads() != n:
+            torch.set_num_threads(n)
+
     def act_rows(self, x: np.ndarray, legal: np.ndarray, first: np.ndarray, ctx: RowContext, explore: bool):
         """Actions int64[N] for N rows: ``x`` float32[N, D], ``legal`` uint8[N, A], ``first`` bool[N].
 
         Rows with ``first`` start from the zero recurrent state (and draw a new epsilon when exploring). The
         greedy actions are left in ``ctx.greedy``."""
+        self._pin_threads()
         first = np.asarray(first, dtype=np.bool_)
         if first.any():
             f = torch.from_numpy(np.flatnonzero(first)).to(self.device)
@@ -226,6 +235,7 @@ class R2D2Agent:
     # ------------------------------------------------------------------ learning
     def loss(self, batch: dict[str, torch.Tensor], weights: torch.Tensor):
         """(scalar loss, priority float32[K], stats) for a decoded batch of K items (see SequenceReplay.decode)."""
+        self._pin_threads()
         cfg = self.config
         x, legal, action, reward, lens = batch["x"], batch["legal"], batch["action"], batch["reward"], batch["seq_len"]
         T, N = action.shape
@@ -298,6 +308,7 @@ class R2D2Agent:
 
     def update(self) -> dict[str, float]:
         """One prioritized update from the replay."""
+        self._pin_threads()
         cfg = self.config
         bs = cfg.bc_batch_size if (self.bc_mode and cfg.bc_batch_size > 0) else cfg.batch_size
         if self.replay.layout.seats > 1 and cfg.vdn_halves:

@@ -87,12 +87,15 @@ class R2D2Config:
     eval_games: int = 1000
     # ----- behaviour-cloning warm start (--init bc:AGENT)
     bc_updates: int = 0  # updates on the rule agent's self-play games (0: no warm start)
-    bc_games: int = 0  # rule-agent self-play games generated for the warm start
+    bc_games: int = 0  # rule-agent self-play games the warm-start replay holds (filled before learning)
+    bc_num_games: int = 256  # teacher games played in parallel
+    bc_act_steps: int = 8  # teacher engine steps before each warm-start update (0: a fixed set of bc_games)
     bc_loss: str = "margin"  # "margin" (DQfD large-margin) or "ce" (cross-entropy of the legal-move softmax of Q)
     bc_margin: float = 0.8  # large-margin loss: max_a [Q(a) + margin * (a != a_rule)] - Q(a_rule)
     bc_margin_weight: float = 1.0  # weight of the imitation loss
     bc_td_weight: float = 1.0  # weight of the TD loss on the teacher's games during the warm start
     bc_lr: float = 6.25e-4
+    bc_lr_final: float = 0.0  # > 0: the warm-start learning rate decays linearly from bc_lr to this
     bc_batch_size: int = 0  # sequences per warm-start update (0: batch_size)
     # ----- reproducibility
     torch_threads: int = 0  # 0: leave torch's default; results are bit-identical only for equal thread counts
@@ -207,7 +210,7 @@ PRESETS: dict[str, dict] = {
         lr=6.25e-5,
         torch_threads=1,
     ),
-    # the trained default pool: the same recipe, longer (BC 4000 updates of 64 sequences, RL 600 updates)
+    # the trained default pool: BC 6000 updates of 64 sequences on fresh teacher games, then 400 RL updates
     "cpu_pool": dict(
         num_games=128,
         replay_capacity=4096,
@@ -215,14 +218,15 @@ PRESETS: dict[str, dict] = {
         batch_size=32,
         act_steps_per_round=8,
         updates_per_round=1,
-        total_updates=600,
+        total_updates=400,
         target_sync=100,
         eval_every=200,
         eval_games=1000,
-        bc_updates=4000,
+        bc_updates=6000,
         bc_games=4096,
         bc_batch_size=64,
         bc_lr=2e-3,
+        bc_lr_final=2e-4,
         bc_loss="ce",
         bc_td_weight=0.25,
         lr=6.25e-5,

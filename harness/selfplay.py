@@ -354,30 +354,55 @@ def warm_start_from(agent: R2D2Agent, path: Path, sha256: str) -> None:
     agent.target.load_state_dict(dst)
 
 
+def teacher_agreement(agent: R2D2Agent, replay, chunk: int = 128) -> float:
+    """Fraction of the on-turn steps of every item in ``replay`` where the agent's greedy move is the stored
+    (teacher's) move."""
+    hit, tot = 0.0, 0.0
+    with torch.no_grad():
+        for s0 in range(0, len(replay), chunk):
+            b = replay.decode(np.arange(s0, min(len(replay), s0 + chunk)), agent.device)
+            q, _, _ = agent.online(b["x"], b["legal"])
+            g = (q - (1.0 - b["legal"]) * 1e9).argmax(-1)
+            T = g.shape[0]
+            S = g.shape[1] // b["seq_len"].shape[0]
+            valid = (torch.arange(T, device=g.device)[:, None] < b["seq_len"].repeat_interleave(S)[None]) & (
+                b["legal"][..., : agent.noop].sum(-1) > 0
+            )
+            hit += float(((g == b["action"]) & valid).sum())
+            tot += float(valid.sum())
+    return hit / max(1.0, tot)
+
+
 def behaviour_clone(agent: R2D2Agent, teacher: RuleAgentSpec, seed: int, log=print) -> dict:
-    """Warm start: ``bc_games`` teacher self-play games into a replay, then ``bc_updates`` updates with the TD
-    loss on the teacher's actions plus the large-margin loss (learning rate ``bc_lr``, fresh Adam)."""
+    """Warm start from a rule agent (``--init bc:AGENT``).
+
+    ``bc_num_games`` teacher self-play games run alongside the learner: the replay (``bc_games`` games) is
+    filled first, then every update of ``bc_batch_size`` sequences follows ``bc_act_steps`` more teacher steps,
+    so the network keeps seeing fresh games (a fixed set of a few thousand games is memorised, not learnt).
+    Loss: ``bc_td_weight`` x the TD loss on the teacher's moves + ``bc_margin_weight`` x the imitation loss
+    (``bc_loss``), learning rate ``bc_lr`` (fresh Adam). The agreement with the teacher is measured on 256
+    held-out teacher games."""
     cfg = agent.config
     P = agent.game.players
-    div = cfg.items_divisor(P)
-    items = cfg.bc_games * P // div
-    agent.ensure_replay(seats=P if cfg.method == "vdn" else 1, capacity=max(items, 1))
-    actor = SelfPlayActor(
-        agent,
-        min(cfg.bc_games, 1024),
-        train_seed_base(seed) + TEACHER_SEED_OFFSET,
-        teacher=teacher,
-        explore=False,
-        max_games=cfg.bc_games,
-    )
+    seats = P if cfg.method == "vdn" else 1
+    base = train_seed_base(seed) + TEACHER_SEED_OFFSET
+    # held-out games for the agreement
+    agent.ensure_replay(seats=seats, capacity=max(1, 256 * P // seats))
+    val = SelfPlayActor(agent, 256, base + (1 << 38), teacher=teacher, explore=False, max_games=256)
+    while not val.done_all:
+        val.run(64)
+    val_replay = agent.replay
+    agent.drop_replay()
+    agent.ensure_replay(seats=seats, capacity=max(1, cfg.bc_games * P // seats))
+    actor = SelfPlayActor(agent, min(cfg.bc_games, cfg.bc_num_games), base, teacher=teacher, explore=False)
     t0 = time.perf_counter()
-    while not actor.done_all:
-        actor.run(64)
+    while agent.replay.added < agent.replay.capacity:
+        actor.run(16)
     gen_s = time.perf_counter() - t0
     log(
         f"bc: {actor.stats.episodes} {teacher.id} self-play games "
         f"(mean {actor.stats.score_sum / max(1, actor.stats.episodes):.2f}), {len(agent.replay)} sequences, "
-        f"{gen_s:.1f}s"
+        f"{gen_s:.1f}s; then {cfg.bc_act_steps} steps of {actor.B} teacher games per update"
     )
     agent.bc_mode = True
     agent.set_lr(cfg.bc_lr)
@@ -386,7 +411,12 @@ def behaviour_clone(agent: R2D2Agent, teacher: RuleAgentSpec, seed: int, log=pri
     acc: dict[str, float] = {}
     n_acc = 0
     every = max(1, min(100, cfg.bc_updates))
+    val_every = max(every, cfg.bc_updates // 8 // every * every)
     for i in range(cfg.bc_updates):
+        if cfg.bc_lr_final > 0:
+            agent.set_lr(cfg.bc_lr + (cfg.bc_lr_final - cfg.bc_lr) * i / max(1, cfg.bc_updates - 1), fresh=False)
+        if cfg.bc_act_steps:
+            actor.run(cfg.bc_act_steps)
         for k, v in agent.update().items():
             acc[k] = acc.get(k, 0.0) + v
         n_acc += 1
@@ -394,10 +424,14 @@ def behaviour_clone(agent: R2D2Agent, teacher: RuleAgentSpec, seed: int, log=pri
             row = {k: v / n_acc for k, v in acc.items()}
             row["update"] = i + 1
             row["s"] = time.perf_counter() - t0
+            extra = ""
+            if (i + 1) % val_every == 0 or i + 1 == cfg.bc_updates:
+                row["val_agreement"] = teacher_agreement(agent, val_replay)
+                extra = f", held-out {row['val_agreement']:.3f}"
             hist.append(row)
             log(
-                f"bc update {i + 1}/{cfg.bc_updates}: loss {row['loss']:.3f} agree {row.get('bc_agreement', 0):.3f} "
-                f"({row['s']:.0f}s)"
+                f"bc update {i + 1}/{cfg.bc_updates}: loss {row['loss']:.3f} agree {row.get('bc_agreement', 0):.3f}"
+                f"{extra} ({row['s']:.0f}s)"
             )
             acc, n_acc = {}, 0
     agent.bc_mode = False
@@ -406,7 +440,8 @@ def behaviour_clone(agent: R2D2Agent, teacher: RuleAgentSpec, seed: int, log=pri
     return {
         "teacher": teacher.id,
         "games": actor.stats.episodes,
-        "teacher_steps": actor.stats.env_steps,
+        "teacher_steps": actor.stats.env_steps + val.stats.env_steps,
+        "val_agreement": hist[-1].get("val_agreement") if hist else None,
         "history": hist,
     }
 
