@@ -15,6 +15,8 @@ from .rules import DECK_SIZE, MOVE_DISCARD, MOVE_PLAY, MOVE_REVEAL_COLOR, MOVE_R
 
 # offset of rank r's thermometer inside a colour's 10-bit discard block
 _DISCARD_RANK_OFFSET = (0, 3, 5, 7, 9)
+# copies of rank r in the deck (width of its thermometer)
+_DISCARD_RANK_COPIES = (3, 2, 2, 2, 1)
 
 
 @kernel
@@ -114,48 +116,155 @@ def encode_public(s, g, observer, cfg, out, board):
     return o + 2 * P + 4 + 10 + 2 * H + 27
 
 
+# The helpers below index sub-views from 0 (``v = out[base:]``, ``v[i]`` with ``i`` from ``range``): with an
+# index that is provably non-negative Numba drops its negative-index wraparound test and LLVM turns the loops
+# into vector stores / memset / memcpy (indexing ``out[base + i]`` directly was ~5x slower).
+
+
+@kernel
+def _write_hands(s, g, observer, cfg, out):
+    """Overwrite the hands section (the other seats' cards, one-hot) and the P missing-card bits."""
+    P, H = cfg[0], cfg[1]
+    n = (P - 1) * H * 25
+    for i in range(n):
+        out[i] = 0
+    for rel in range(1, P):
+        p = (observer + rel) % P
+        v = out[(rel - 1) * H * 25 :]
+        for j in range(s.hand_len[g, p]):
+            v[j * 25 + s.hand[g, p, j]] = 1
+    miss = out[n:]
+    for rel in range(P):
+        miss[rel] = s.hand_len[g, (observer + rel) % P] < H
+
+
+@kernel
+def _write_board_discards(s, g, cfg, out, board):
+    """Overwrite the board and discard sections at ``out[board:]`` (the same for every observer)."""
+    P, H, max_info, max_life = cfg[0], cfg[1], cfg[2], cfg[3]
+    v = out[board:]
+    left = DECK_SIZE - s.deck_pos[g]
+    n = DECK_SIZE - P * H
+    for i in range(n):
+        v[i] = i < left
+    v = v[n:]
+    for c in range(5):
+        f = s.fireworks[g, c] - 1
+        for r in range(5):
+            v[c * 5 + r] = r == f
+    v = v[25:]
+    info = s.info[g]
+    for i in range(max_info):
+        v[i] = i < info
+    v = v[max_info:]
+    life = s.life[g]
+    for i in range(max_life):
+        v[i] = i < life
+    v = v[max_life:]
+    for c in range(5):
+        for r in range(5):
+            k = s.discards[g, c * 5 + r]
+            w = v[c * 10 + _DISCARD_RANK_OFFSET[r] :]
+            for i in range(_DISCARD_RANK_COPIES[r]):
+                w[i] = i < k
+
+
+@kernel
+def _write_last_action(s, g, observer, cfg, out, base):
+    """Overwrite the last-action section at ``out[base:]`` for ``observer``."""
+    P, H = cfg[0], cfg[1]
+    v = out[base:]
+    for i in range(2 * P + 4 + 10 + 2 * H + 27):
+        v[i] = 0
+    if s.la_player[g] >= 0:
+        encode_last_action(
+            v,
+            0,
+            observer,
+            P,
+            H,
+            s.la_player[g],
+            s.la_type[g],
+            s.la_target[g],
+            s.la_color[g],
+            s.la_rank[g],
+            s.la_reveal[g],
+            s.la_index[g],
+            s.la_card[g],
+            s.la_scored[g],
+            s.la_info[g],
+        )
+
+
+@kernel
+def _write_seat_knowledge(s, g, p, H, out, base):
+    """Overwrite the ``H * 35`` knowledge bits of absolute seat ``p``'s hand at ``out[base:]``: per slot the 25
+    plausible (colour, rank) bits (outer product of the plausibility masks), then the hinted colour and rank."""
+    n = s.hand_len[g, p]
+    for j in range(H):
+        v = out[base + j * 35 :]
+        if j < n:
+            cp = s.col_plaus[g, p, j]
+            rp = s.rank_plaus[g, p, j]
+            for c in range(5):
+                cb = (cp >> c) & 1
+                for r in range(5):
+                    v[c * 5 + r] = cb & (rp >> r)
+            ch = s.col_hint[g, p, j]
+            rh = s.rank_hint[g, p, j]
+            for i in range(5):
+                v[25 + i] = ch == i
+            for i in range(5):
+                v[30 + i] = rh == i
+        else:
+            for i in range(35):
+                v[i] = 0
+
+
 @kernel
 def encode_hle_game(s, g, observer, cfg, out):
     """Canonical encoding of game ``g`` for seat ``observer`` into ``out`` (uint8[hle_dim], overwritten)."""
     P, H = cfg[0], cfg[1]
-    board, _, _, knowledge, total = hle_offsets(cfg)
-    for i in range(total):
-        out[i] = 0
-    for rel in range(1, P):
-        p = (observer + rel) % P
-        base = (rel - 1) * H * 25
-        for j in range(s.hand_len[g, p]):
-            out[base + j * 25 + s.hand[g, p, j]] = 1
-    miss = (P - 1) * H * 25
+    board, _, last_action, knowledge, _ = hle_offsets(cfg)
+    _write_hands(s, g, observer, cfg, out)
+    _write_board_discards(s, g, cfg, out, board)
+    _write_last_action(s, g, observer, cfg, out, last_action)
     for rel in range(P):
-        if s.hand_len[g, (observer + rel) % P] < H:
-            out[miss + rel] = 1
-    encode_public(s, g, observer, cfg, out, board)
-    for rel in range(P):
-        p = (observer + rel) % P
-        for j in range(s.hand_len[g, p]):
-            base = knowledge + (rel * H + j) * 35
-            cp = s.col_plaus[g, p, j]
-            rp = s.rank_plaus[g, p, j]
-            for c in range(5):
-                if (cp >> c) & 1:
-                    for r in range(5):
-                        if (rp >> r) & 1:
-                            out[base + c * 5 + r] = 1
-            ch = s.col_hint[g, p, j]
-            if ch >= 0:
-                out[base + 25 + ch] = 1
-            rh = s.rank_hint[g, p, j]
-            if rh >= 0:
-                out[base + 30 + rh] = 1
+        _write_seat_knowledge(s, g, (observer + rel) % P, H, out, knowledge + rel * H * 35)
+
+
+@kernel
+def encode_hle_all_seats(s, g, cfg, out):
+    """Canonical encoding of game ``g`` for every seat into ``out`` (uint8[P, hle_dim], overwritten; row = seat).
+
+    Seat 0 is encoded in full; the other rows copy its observer-independent board and discard sections and its
+    per-seat knowledge blocks (in their relative seat order), and only write their own hands, missing-card bits
+    and last-action section."""
+    P, H = cfg[0], cfg[1]
+    board, _, last_action, knowledge, _ = hle_offsets(cfg)
+    src = out[0]
+    encode_hle_game(s, g, 0, cfg, src)
+    blk = H * 35
+    pub = src[board:]
+    for o in range(1, P):
+        dst = out[o]
+        _write_hands(s, g, o, cfg, dst)
+        d = dst[board:]
+        for i in range(last_action - board):
+            d[i] = pub[i]
+        _write_last_action(s, g, o, cfg, dst, last_action)
+        for rel in range(P):
+            d = dst[knowledge + rel * blk :]
+            q = src[knowledge + ((o + rel) % P) * blk :]
+            for i in range(blk):
+                d[i] = q[i]
 
 
 @kernel
 def encode_hle_range(s, cfg, out, lo, hi):
     """Encode every seat of games ``lo..hi-1`` into ``out`` uint8[B, P, hle_dim]."""
     for g in range(lo, hi):
-        for p in range(cfg[0]):
-            encode_hle_game(s, g, p, cfg, out[g, p])
+        encode_hle_all_seats(s, g, cfg, out[g])
 
 
 @kernel

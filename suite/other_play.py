@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
-from .encode_hle import encode_hle_game, hle_offsets
+from .encode_hle import encode_hle_all_seats, hle_offsets
 from .encode_sad import encode_greedy_game, encode_sad_game, sad_offsets
 from .jit import batch_kernel, kernel, num_chunks
 from .kernels import splitmix64
@@ -196,8 +196,8 @@ def permute_sad_inplace(out, cfg, perm):
 def encode_hle_perm_range(s, cfg, perms, out, lo, hi):
     """Games ``lo..hi-1`` of ``encode_hle_perm_serial``."""
     for g in range(lo, hi):
+        encode_hle_all_seats(s, g, cfg, out[g])
         for p in range(cfg[0]):
-            encode_hle_game(s, g, p, cfg, out[g, p])
             permute_hle_inplace(out[g, p], cfg, perms[g, p])
 
 

@@ -10,29 +10,75 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
-from .encode_hle import encode_hle_game
+from .encode_hle import encode_hle_all_seats
 from .jit import batch_kernel, kernel, num_chunks
-from .kernels import apply_move_game, deal_game, is_legal, shuffle_deck, splitmix64
+from .kernels import apply_move_game, deal_game, shuffle_deck, splitmix64
 from .rules import RUNNING
 
 
 @kernel
+def _kth_set_bit(mask, k):
+    """Index of the ``k``-th (0-based) set bit of ``mask``, or -1."""
+    for i in range(5):
+        if (mask >> i) & 1:
+            if k == 0:
+                return i
+            k -= 1
+    return -1
+
+
+@kernel
+def _popcount5(mask):
+    return (mask & 1) + ((mask >> 1) & 1) + ((mask >> 2) & 1) + ((mask >> 3) & 1) + ((mask >> 4) & 1)
+
+
+@kernel
 def random_legal_move(s, g, cfg, rng):
-    """A uniformly random legal move uid for the seat on turn in game ``g``; advances ``rng[g]`` (uint64[B])."""
-    P, H = cfg[0], cfg[1]
-    noop = 2 * H + 10 * (P - 1)
-    n = 0
-    for a in range(noop):
-        if is_legal(s, g, a, cfg):
-            n += 1
+    """A uniformly random legal move uid for the seat on turn in game ``g``; advances ``rng[g]`` (uint64[B]).
+
+    The ``k``-th legal move in uid order with ``k = splitmix64 output % (number of legal moves)``; the legal set
+    is counted in one pass from the hand lengths, the tokens and each target hand's colour and rank bitmasks
+    (the same set as ``kernels.is_legal``)."""
+    P, H, max_info = cfg[0], cfg[1], cfg[2]
+    cur = s.cur[g]
+    hl = np.int64(s.hand_len[g, cur])
+    nd = hl if s.info[g] < max_info else 0
+    n = nd + hl
+    col_masks = 0  # 5 bits per target offset 1..P-1
+    rank_masks = 0
+    if s.info[g] > 0:
+        for off in range(1, P):
+            t = (cur + off) % P
+            cm = 0
+            rm = 0
+            for i in range(s.hand_len[g, t]):
+                card = s.hand[g, t, i]
+                cm |= 1 << (card // 5)
+                rm |= 1 << (card % 5)
+            col_masks |= cm << (5 * (off - 1))
+            rank_masks |= rm << (5 * (off - 1))
+            n += _popcount5(cm) + _popcount5(rm)
     x, z = splitmix64(rng[g])
     rng[g] = x
     k = np.int64(z % np.uint64(n))
-    for a in range(noop):
-        if is_legal(s, g, a, cfg):
-            if k == 0:
-                return a
-            k -= 1
+    if k < nd:
+        return k
+    k -= nd
+    if k < hl:
+        return H + k
+    k -= hl
+    for off in range(1, P):
+        cm = (col_masks >> (5 * (off - 1))) & 31
+        c = _popcount5(cm)
+        if k < c:
+            return 2 * H + (off - 1) * 5 + _kth_set_bit(cm, k)
+        k -= c
+    for off in range(1, P):
+        rm = (rank_masks >> (5 * (off - 1))) & 31
+        c = _popcount5(rm)
+        if k < c:
+            return 2 * H + (P - 1) * 5 + (off - 1) * 5 + _kth_set_bit(rm, k)
+        k -= c
     return -1
 
 
@@ -44,8 +90,7 @@ def _play_one(s, g, cfg, rng, next_seed, encode, obs):
         deal_game(s, g, cfg)
     apply_move_game(s, g, random_legal_move(s, g, cfg, rng), cfg)
     if encode:
-        for p in range(cfg[0]):
-            encode_hle_game(s, g, p, cfg, obs[g, p])
+        encode_hle_all_seats(s, g, cfg, obs[g])
 
 
 @kernel
