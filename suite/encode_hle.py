@@ -8,15 +8,29 @@ hands ``(P-1)*H*25 + P``, board ``(50 - P*H) + 25 + max_info + max_life``, disca
 
 from __future__ import annotations
 
-from numba import prange
+import numpy as np
+from numba import prange, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from .jit import batch_kernel, kernel, num_chunks
 from .rules import DECK_SIZE, MOVE_DISCARD, MOVE_PLAY, MOVE_REVEAL_COLOR, MOVE_REVEAL_RANK
 
 # offset of rank r's thermometer inside a colour's 10-bit discard block
 _DISCARD_RANK_OFFSET = (0, 3, 5, 7, 9)
-# copies of rank r in the deck (width of its thermometer)
-_DISCARD_RANK_COPIES = (3, 2, 2, 2, 1)
+
+
+def _plausible_bits_table() -> np.ndarray:
+    """uint8[32, 32, 25]: entry ``[cp, rp, c*5 + r]`` is 1 iff bit ``c`` of colour mask ``cp`` and bit ``r`` of
+    rank mask ``rp`` are set (HLE's per-card plausibility bits as the outer product of the two masks)."""
+    m = np.arange(32)
+    bits = (m[:, None] >> np.arange(5)[None, :]) & 1  # [32, 5]
+    t = bits[:, None, :, None] & bits[None, :, None, :]  # [cp, rp, c, r]
+    return np.ascontiguousarray(t.reshape(32, 32, 25).astype(np.uint8))
+
+
+# a global array: Numba freezes it into the compiled kernels as a read-only constant
+_PLAUSIBLE_BITS = _plausible_bits_table()
 
 
 @kernel
@@ -140,33 +154,32 @@ def _write_hands(s, g, observer, cfg, out):
 
 @kernel
 def _write_board_discards(s, g, cfg, out, board):
-    """Overwrite the board and discard sections at ``out[board:]`` (the same for every observer)."""
+    """Overwrite the board and discard sections at ``out[board:]`` (the same for every observer): zero the
+    range, then set the thermometer and one-hot bits (faster than branch-free stores of every bit)."""
     P, H, max_info, max_life = cfg[0], cfg[1], cfg[2], cfg[3]
     v = out[board:]
-    left = DECK_SIZE - s.deck_pos[g]
     n = DECK_SIZE - P * H
-    for i in range(n):
-        v[i] = i < left
+    for i in range(n + 25 + max_info + max_life + DECK_SIZE):
+        v[i] = 0
+    for i in range(DECK_SIZE - s.deck_pos[g]):
+        v[i] = 1
     v = v[n:]
     for c in range(5):
-        f = s.fireworks[g, c] - 1
-        for r in range(5):
-            v[c * 5 + r] = r == f
+        f = s.fireworks[g, c]
+        if f > 0:
+            v[c * 5 + f - 1] = 1
     v = v[25:]
-    info = s.info[g]
-    for i in range(max_info):
-        v[i] = i < info
+    for i in range(s.info[g]):
+        v[i] = 1
     v = v[max_info:]
-    life = s.life[g]
-    for i in range(max_life):
-        v[i] = i < life
+    for i in range(s.life[g]):
+        v[i] = 1
     v = v[max_life:]
     for c in range(5):
         for r in range(5):
-            k = s.discards[g, c * 5 + r]
             w = v[c * 10 + _DISCARD_RANK_OFFSET[r] :]
-            for i in range(_DISCARD_RANK_COPIES[r]):
-                w[i] = i < k
+            for i in range(s.discards[g, c * 5 + r]):
+                w[i] = 1
 
 
 @kernel
@@ -199,17 +212,14 @@ def _write_last_action(s, g, observer, cfg, out, base):
 @kernel
 def _write_seat_knowledge(s, g, p, H, out, base):
     """Overwrite the ``H * 35`` knowledge bits of absolute seat ``p``'s hand at ``out[base:]``: per slot the 25
-    plausible (colour, rank) bits (outer product of the plausibility masks), then the hinted colour and rank."""
+    plausible (colour, rank) bits (copied from ``_PLAUSIBLE_BITS``), then the hinted colour and rank."""
     n = s.hand_len[g, p]
     for j in range(H):
         v = out[base + j * 35 :]
         if j < n:
-            cp = s.col_plaus[g, p, j]
-            rp = s.rank_plaus[g, p, j]
-            for c in range(5):
-                cb = (cp >> c) & 1
-                for r in range(5):
-                    v[c * 5 + r] = cb & (rp >> r)
+            t = _PLAUSIBLE_BITS[s.col_plaus[g, p, j], s.rank_plaus[g, p, j]]
+            for i in range(25):
+                v[i] = t[i]
             ch = s.col_hint[g, p, j]
             rh = s.rank_hint[g, p, j]
             for i in range(5):
@@ -233,9 +243,29 @@ def encode_hle_game(s, g, observer, cfg, out):
         _write_seat_knowledge(s, g, (observer + rel) % P, H, out, knowledge + rel * H * 35)
 
 
+@intrinsic
+def _copy_bytes(typingctx, dst, dst_start, src, src_start, n):
+    """``dst[dst_start : dst_start + n] = src[src_start : src_start + n]`` for C-contiguous uint8 arrays whose
+    ranges do not overlap, as one ``llvm.memcpy`` (no bounds check: the caller keeps the ranges inside).
+
+    A plain copy loop with a run-time length this short (127 or 175 bytes) runs mostly in its scalar
+    remainder; memcpy was 3x faster."""
+    sig = types.void(dst, dst_start, src, src_start, n)
+
+    def codegen(context, builder, signature, args):
+        d, d0, s_, s0, count = args
+        d_ptr = builder.gep(context.make_array(signature.args[0])(context, builder, d).data, [d0])
+        s_ptr = builder.gep(context.make_array(signature.args[2])(context, builder, s_).data, [s0])
+        cgutils.raw_memcpy(builder, d_ptr, s_ptr, count, 1)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
 @kernel
 def encode_hle_all_seats(s, g, cfg, out):
-    """Canonical encoding of game ``g`` for every seat into ``out`` (uint8[P, hle_dim], overwritten; row = seat).
+    """Canonical encoding of game ``g`` for every seat into ``out`` (uint8[P, hle_dim], C-contiguous,
+    overwritten; row = seat).
 
     Seat 0 is encoded in full; the other rows copy its observer-independent board and discard sections and its
     per-seat knowledge blocks (in their relative seat order), and only write their own hands, missing-card bits
@@ -245,19 +275,13 @@ def encode_hle_all_seats(s, g, cfg, out):
     src = out[0]
     encode_hle_game(s, g, 0, cfg, src)
     blk = H * 35
-    pub = src[board:]
     for o in range(1, P):
         dst = out[o]
         _write_hands(s, g, o, cfg, dst)
-        d = dst[board:]
-        for i in range(last_action - board):
-            d[i] = pub[i]
+        _copy_bytes(dst, board, src, board, last_action - board)
         _write_last_action(s, g, o, cfg, dst, last_action)
         for rel in range(P):
-            d = dst[knowledge + rel * blk :]
-            q = src[knowledge + ((o + rel) % P) * blk :]
-            for i in range(blk):
-                d[i] = q[i]
+            _copy_bytes(dst, knowledge + rel * blk, src, knowledge + ((o + rel) % P) * blk, blk)
 
 
 @kernel

@@ -17,35 +17,26 @@ from .rules import RUNNING
 
 
 @kernel
-def _kth_set_bit(mask, k):
-    """Index of the ``k``-th (0-based) set bit of ``mask``, or -1."""
-    for i in range(5):
-        if (mask >> i) & 1:
-            if k == 0:
-                return i
-            k -= 1
-    return -1
+def _popcount64(x):
+    """Number of set bits of uint64 ``x`` (SWAR)."""
+    x = x - ((x >> np.uint64(1)) & np.uint64(0x5555555555555555))
+    x = (x & np.uint64(0x3333333333333333)) + ((x >> np.uint64(2)) & np.uint64(0x3333333333333333))
+    x = (x + (x >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
+    return np.int64((x * np.uint64(0x0101010101010101)) >> np.uint64(56))
 
 
 @kernel
-def _popcount5(mask):
-    return (mask & 1) + ((mask >> 1) & 1) + ((mask >> 2) & 1) + ((mask >> 3) & 1) + ((mask >> 4) & 1)
-
-
-@kernel
-def random_legal_move(s, g, cfg, rng):
-    """A uniformly random legal move uid for the seat on turn in game ``g``; advances ``rng[g]`` (uint64[B]).
-
-    The ``k``-th legal move in uid order with ``k = splitmix64 output % (number of legal moves)``; the legal set
-    is counted in one pass from the hand lengths, the tokens and each target hand's colour and rank bitmasks
-    (the same set as ``kernels.is_legal``)."""
+def legal_move_bits(s, g, cfg):
+    """uint64 bitmask of the legal move uids (bit ``uid``; at most 50 moves) of the seat on turn in running game
+    ``g``: the same set as ``kernels.is_legal``, built from the hand lengths, the tokens and each target hand's
+    colour and rank bitmasks."""
     P, H, max_info = cfg[0], cfg[1], cfg[2]
     cur = s.cur[g]
-    hl = np.int64(s.hand_len[g, cur])
-    nd = hl if s.info[g] < max_info else 0
-    n = nd + hl
-    col_masks = 0  # 5 bits per target offset 1..P-1
-    rank_masks = 0
+    one = np.uint64(1)
+    slots = (one << np.uint64(s.hand_len[g, cur])) - one
+    m = slots << np.uint64(H)
+    if s.info[g] < max_info:
+        m |= slots
     if s.info[g] > 0:
         for off in range(1, P):
             t = (cur + off) % P
@@ -55,31 +46,24 @@ def random_legal_move(s, g, cfg, rng):
                 card = s.hand[g, t, i]
                 cm |= 1 << (card // 5)
                 rm |= 1 << (card % 5)
-            col_masks |= cm << (5 * (off - 1))
-            rank_masks |= rm << (5 * (off - 1))
-            n += _popcount5(cm) + _popcount5(rm)
+            m |= np.uint64(cm) << np.uint64(2 * H + (off - 1) * 5)
+            m |= np.uint64(rm) << np.uint64(2 * H + (P - 1) * 5 + (off - 1) * 5)
+    return m
+
+
+@kernel
+def random_legal_move(s, g, cfg, rng):
+    """A uniformly random legal move uid for the seat on turn in game ``g``; advances ``rng[g]`` (uint64[B]).
+
+    The ``k``-th legal move in uid order with ``k = splitmix64 output % (number of legal moves)``."""
+    m = legal_move_bits(s, g, cfg)
     x, z = splitmix64(rng[g])
     rng[g] = x
-    k = np.int64(z % np.uint64(n))
-    if k < nd:
-        return k
-    k -= nd
-    if k < hl:
-        return H + k
-    k -= hl
-    for off in range(1, P):
-        cm = (col_masks >> (5 * (off - 1))) & 31
-        c = _popcount5(cm)
-        if k < c:
-            return 2 * H + (off - 1) * 5 + _kth_set_bit(cm, k)
-        k -= c
-    for off in range(1, P):
-        rm = (rank_masks >> (5 * (off - 1))) & 31
-        c = _popcount5(rm)
-        if k < c:
-            return 2 * H + (P - 1) * 5 + (off - 1) * 5 + _kth_set_bit(rm, k)
-        k -= c
-    return -1
+    k = np.int64(z % np.uint64(_popcount64(m)))
+    one = np.uint64(1)
+    for _ in range(k):
+        m &= m - one  # drop the lowest legal move
+    return _popcount64((m & (~m + one)) - one)  # index of the lowest remaining bit
 
 
 @kernel
