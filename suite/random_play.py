@@ -10,30 +10,60 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
-from .encode_hle import encode_hle_game
+from .encode_hle import encode_hle_all_seats
 from .jit import batch_kernel, kernel, num_chunks
-from .kernels import apply_move_game, deal_game, is_legal, shuffle_deck, splitmix64
+from .kernels import apply_move_game, deal_game, shuffle_deck, splitmix64
 from .rules import RUNNING
 
 
 @kernel
+def _popcount64(x):
+    """Number of set bits of uint64 ``x`` (SWAR)."""
+    x = x - ((x >> np.uint64(1)) & np.uint64(0x5555555555555555))
+    x = (x & np.uint64(0x3333333333333333)) + ((x >> np.uint64(2)) & np.uint64(0x3333333333333333))
+    x = (x + (x >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
+    return np.int64((x * np.uint64(0x0101010101010101)) >> np.uint64(56))
+
+
+@kernel
+def legal_move_bits(s, g, cfg):
+    """uint64 bitmask of the legal move uids (bit ``uid``; at most 50 moves) of the seat on turn in running game
+    ``g``: the same set as ``kernels.is_legal``, built from the hand lengths, the tokens and each target hand's
+    colour and rank bitmasks."""
+    P, H, max_info = cfg[0], cfg[1], cfg[2]
+    cur = s.cur[g]
+    one = np.uint64(1)
+    slots = (one << np.uint64(s.hand_len[g, cur])) - one
+    m = slots << np.uint64(H)
+    if s.info[g] < max_info:
+        m |= slots
+    if s.info[g] > 0:
+        for off in range(1, P):
+            t = (cur + off) % P
+            cm = 0
+            rm = 0
+            for i in range(s.hand_len[g, t]):
+                card = s.hand[g, t, i]
+                cm |= 1 << (card // 5)
+                rm |= 1 << (card % 5)
+            m |= np.uint64(cm) << np.uint64(2 * H + (off - 1) * 5)
+            m |= np.uint64(rm) << np.uint64(2 * H + (P - 1) * 5 + (off - 1) * 5)
+    return m
+
+
+@kernel
 def random_legal_move(s, g, cfg, rng):
-    """A uniformly random legal move uid for the seat on turn in game ``g``; advances ``rng[g]`` (uint64[B])."""
-    P, H = cfg[0], cfg[1]
-    noop = 2 * H + 10 * (P - 1)
-    n = 0
-    for a in range(noop):
-        if is_legal(s, g, a, cfg):
-            n += 1
+    """A uniformly random legal move uid for the seat on turn in game ``g``; advances ``rng[g]`` (uint64[B]).
+
+    The ``k``-th legal move in uid order with ``k = splitmix64 output % (number of legal moves)``."""
+    m = legal_move_bits(s, g, cfg)
     x, z = splitmix64(rng[g])
     rng[g] = x
-    k = np.int64(z % np.uint64(n))
-    for a in range(noop):
-        if is_legal(s, g, a, cfg):
-            if k == 0:
-                return a
-            k -= 1
-    return -1
+    k = np.int64(z % np.uint64(_popcount64(m)))
+    one = np.uint64(1)
+    for _ in range(k):
+        m &= m - one  # drop the lowest legal move
+    return _popcount64((m & (~m + one)) - one)  # index of the lowest remaining bit
 
 
 @kernel
@@ -44,8 +74,7 @@ def _play_one(s, g, cfg, rng, next_seed, encode, obs):
         deal_game(s, g, cfg)
     apply_move_game(s, g, random_legal_move(s, g, cfg, rng), cfg)
     if encode:
-        for p in range(cfg[0]):
-            encode_hle_game(s, g, p, cfg, obs[g, p])
+        encode_hle_all_seats(s, g, cfg, obs[g])
 
 
 @kernel
