@@ -1,4 +1,5 @@
-"""``lh-bench bench engine``: engine throughput side by side with HLE's Python API."""
+"""``lh-bench bench engine``: engine throughput side by side with HLE's Python API; ``lh-bench bench train``:
+R2D2 training throughput (:mod:`lh_bench.commands.bench_train`)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ from tabulate import tabulate
 
 
 def register(sub) -> None:
-    p = sub.add_parser("bench", help="measure speed (engine; training comes with the R2D2 agents)")
+    p = sub.add_parser("bench", help="measure speed (engine vs HLE; R2D2 training)")
     what = p.add_subparsers(dest="bench_what", metavar="WHAT", required=True)
     e = what.add_parser("engine", help="random legal play + HLE encoding of every seat, vs HLE's Python API")
     e.add_argument("--batches", type=int, nargs="+", default=[1, 256, 4096], help="batch sizes B (default 1 256 4096)")
@@ -16,6 +17,9 @@ def register(sub) -> None:
     e.add_argument("--no-hle", action="store_true", help="skip the HLE reference")
     e.add_argument("--json", action="store_true", help="print the raw results as JSON")
     e.set_defaults(func=run_engine)
+    from lh_bench.commands.bench_train import register_bench_train
+
+    register_bench_train(what)
 
 
 def run_engine(args) -> int:
