@@ -281,6 +281,30 @@ def play_games(
     raise RuntimeError(f"{pre}games still running after {MAX_STEPS} steps (engine bug?)")
 
 
+def play_policy_games(
+    policy_a: Any,
+    policy_b: Any,
+    deal_seeds: np.ndarray,
+    seat_a: np.ndarray,
+    *,
+    names: Sequence[str] = ("A", "B"),
+    cfg: GameConfig | None = None,
+    reset_seeds: Sequence[int] = (0, 1),
+) -> np.ndarray:
+    """Final scores int8[G] of ``policy_a`` with ``policy_b`` on the deals ``deal_seeds`` uint64[G], ``policy_a``
+    in seat ``seat_a`` int[G] (0/1) of each game, all G games in one batch, greedy (``set_mode("eval")`` when
+    the policy has it). The cross-play matrix plays every pair that involves a non-rule agent through this."""
+    if policy_a is policy_b:
+        raise ValueError("play_policy_games needs two distinct policy objects (make a copy for self-play)")
+    for pol, name in zip((policy_a, policy_b), names):
+        if hasattr(pol, "set_mode"):
+            guarded_call(name, "cross-play", "set_mode", pol.set_mode, "eval")
+    deal_seeds = np.asarray(deal_seeds, dtype=np.uint64)
+    eng = HanabiEngine(cfg or GameConfig(), batch=len(deal_seeds))
+    scores = play_games(eng, (policy_a, policy_b), names, deal_seeds, np.asarray(seat_a), reset_seeds)
+    return scores.astype(np.int8)
+
+
 def eval_deals(games: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """(deal seeds uint64[games], seat of policy A int64[games]) for evaluation ``seed``; shared by all pairs."""
     rng = np.random.default_rng(derive_seed(EVAL_STREAM, seed))

@@ -124,15 +124,30 @@ def rule_block_job(job: tuple) -> np.ndarray:
     from lh_bench.agents.rule_pool import get_rule_agent
 
     ids, pairs, seeds, seat = job
-    return play_rule_matrix([get_rule_agent(i) for i in ids], pairs, seeds, seat)
+    pairs = np.asarray(pairs)
+    used = np.unique(pairs)  # only the agents these pairs name (``ids`` may hold learned agents too)
+    local = np.searchsorted(used, pairs)
+    return play_rule_matrix([get_rule_agent(ids[u]) for u in used], local, seeds, seat)
 
 
-def _pair_scores_policies(pool: Pool, ids: list[str], pairs: np.ndarray, seeds, seat, device) -> np.ndarray:
+def _pair_scores_policies(
+    pool: Pool, ids: list[str], pairs: np.ndarray, seeds, seat, device, loaded: dict | None = None
+) -> np.ndarray:
+    """int8[K, G] scores of pairs that involve a learned (or other non-rule) agent, played in this process;
+    ``loaded`` (id -> policy) keeps each agent's policy across calls (self-play gets a second copy)."""
     from lh_bench.harness.evaluate import play_policy_games
+
+    loaded = {} if loaded is None else loaded
+
+    def policy(i: str):
+        if i not in loaded:
+            loaded[i] = pool.make_policy(i, device=device)
+        return loaded[i]
 
     out = np.zeros((len(pairs), len(seeds)), dtype=np.int8)
     for k, (i, j) in enumerate(pairs):
-        pa, pb = pool.make_policy(ids[i], device=device), pool.make_policy(ids[j], device=device)
+        pa = policy(ids[i])
+        pb = pool.make_policy(ids[j], device=device) if i == j else policy(ids[j])
         out[k] = play_policy_games(pa, pb, seeds, seat, names=(ids[i], ids[j]))
     return out
 
@@ -203,9 +218,10 @@ def compute_cp(
             store(blocks[k], rule_block_job(job).astype(np.float64))
     else:
         executor.map(rule_block_job, jobs, on_result=lambda k, r: store(blocks[k], r.astype(np.float64)))
+    loaded: dict = {}
     for start in range(0, len(other_pairs)):
         block = other_pairs[start : start + 1]
-        store(block, _pair_scores_policies(pool, ids, block, seeds, seat, device).astype(np.float64))
+        store(block, _pair_scores_policies(pool, ids, block, seeds, seat, device, loaded).astype(np.float64))
     result = CPMatrix(ids, mean, sem, games, seed, key, hashes)
     if use_cache:
         path.parent.mkdir(parents=True, exist_ok=True)

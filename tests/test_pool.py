@@ -60,6 +60,34 @@ def test_shipped_matrix_reproduces_bit_for_bit(pool, cp, tmp_path, monkeypatch):
     assert np.array_equal(np.round(again.sem, 4), sub.sem)
 
 
+def test_shipped_matrix_reproduces_learned_pairs(pool, cp, tmp_path, monkeypatch):
+    """Pairs with learned agents go through the policy protocol (network inference), not the rule kernel."""
+    monkeypatch.setenv("LH_BENCH_CACHE", str(tmp_path))
+    # in the matrix's order: the agent listed first takes the deal plan's "row" seat of each game
+    ids = sorted(["r2d2-iql-t1-s1", "rank-new-03", "r2d2-sad-t1-s1"], key=cp.ids.index)
+    again = compute_cp(pool, ids, games=cp.games, seed=cp.seed, use_cache=False, quiet=True)
+    assert np.array_equal(np.round(again.mean, 4), cp.sub(ids).mean)
+
+
+LEARNED_METHODS = {"IQL", "VDN", "SAD", "IQL+OP", "IQL+AUX"}
+
+
+def test_learned_agents_one_per_method_and_their_self_play_is_what_the_manifest_says(pool, cp):
+    """Issue 4: one shipped agent per method; each manifest SP is re-measured here on its first 200 deals
+    (seeds 1..200 of the manifest's 1..1000) and on the CP matrix's diagonal (other deals): both agree."""
+    from lh_bench.harness.selfplay import evaluate_selfplay
+
+    learned = [pool.get(i) for i in pool.ids if pool.get(i).kind == "learned"]
+    assert {a.method for a in learned} >= LEARNED_METHODS
+    for a in learned:
+        sp = float(a.extra["self_play_greedy"])
+        again = evaluate_selfplay(pool.make_policy(a.id), 200, seed0=1)
+        assert abs(again["mean"] - sp) < 5 * again["sem"] + 0.1, (a.id, again["mean"], sp)
+        diag = cp.mean[cp.ids.index(a.id), cp.ids.index(a.id)]
+        assert abs(diag - sp) < 1.5, (a.id, diag, sp)
+    assert np.mean([float(a.extra["self_play_greedy"]) for a in learned]) >= 15.0
+
+
 def test_cp_is_cached_by_content_hash(pool, tmp_path, monkeypatch):
     monkeypatch.setenv("LH_BENCH_CACHE", str(tmp_path))
     ids = pool.ids[1:4]

@@ -117,7 +117,8 @@ def command_line(args) -> str:
     return " ".join(shlex.quote(p) for p in parts)
 
 
-def manifest_entry(args, cfg, res, aid: str, weights: Path, sha: str) -> dict:
+def manifest_entry(args, cfg, res, aid: str, weights: Path, sha: str, commit: str | None = None) -> dict:
+    """The ``learned.yaml`` entry; ``commit``: the code version when training started (default: now)."""
     from lh_bench.suite.pool import SUITE_DIR
 
     try:
@@ -144,7 +145,7 @@ def manifest_entry(args, cfg, res, aid: str, weights: Path, sha: str) -> dict:
         "init": args.init,
         "budget": args.budget,
         "config": cfg.to_dict(),
-        "git_commit": git_commit(),
+        "git_commit": commit or git_commit(),
         "env_steps": int(res.env_steps),
         "teacher_steps": int(res.teacher_steps),
         "updates": int(res.updates),
@@ -183,10 +184,11 @@ def run_train(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     log = (lambda m: None) if args.quiet else (lambda m: print(m, flush=True))
     log(f"training {aid}: {cfg.method_name} {cfg.arch_label()}, budget {args.budget}, init {args.init}")
+    commit = git_commit()  # the code that trains, recorded before a long run (the tree may change meanwhile)
     res = train_selfplay(cfg, args.seed, init=args.init, device=args.device, log=log, weights_dir=out)
     weights = out / f"{aid}.pt"
     sha = save_weights(res.agent, weights)
-    entry = manifest_entry(args, cfg, res, aid, weights, sha)
+    entry = manifest_entry(args, cfg, res, aid, weights, sha, commit)
     merge_manifest(out / "learned.yaml", entry)
     print(
         f"{aid}: self-play {entry['self_play_greedy']:.3f} +- {entry['self_play_sem']:.3f}, "

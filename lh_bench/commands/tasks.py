@@ -84,6 +84,8 @@ def _command_line(args: argparse.Namespace) -> str:
         parts += ["--not-held-out", *args.not_held_out]
     if args.diversity_weight is not None:
         parts += ["--diversity-weight", repr(args.diversity_weight)]
+    if args.task_id:
+        parts += ["--id", args.task_id]
     return shlex.join(parts)
 
 
