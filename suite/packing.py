@@ -64,12 +64,18 @@ def sad_from_hle_row(bits, cfg, greedy_bits, out):
     hboard, _, _, hknow, htotal = hle_offsets(cfg)
     sboard, sknow, stotal, _ = sad_offsets(cfg)
     own = H * 25
+    # sub-views indexed from 0 let LLVM vectorise the copies (see suite/encode_hle.py)
+    o = out[:own]
     for i in range(own):
-        out[i] = 0
+        o[i] = 0
+    o = out[own : own + hboard]
+    b = bits[:hboard]
     for i in range(hboard):
-        out[own + i] = bits[i]
+        o[i] = b[i]
+    o = out[sboard : sboard + hknow - hboard]
+    b = bits[hboard:hknow]
     for i in range(hknow - hboard):
-        out[sboard + i] = bits[hboard + i]
+        o[i] = b[i]
     # public counts from the fireworks and discard sections
     fw = hboard + 50 - P * H
     disc = fw + 25 + max_info + max_life
@@ -88,24 +94,20 @@ def sad_from_hle_row(bits, cfg, greedy_bits, out):
                 n -= 1
             counts |= np.int64(n) << (2 * (c * 5 + r))
     for k in range(P * H):
-        hb = hknow + k * 35
-        sb = sknow + k * 35
+        b = bits[hknow + k * 35 : hknow + (k + 1) * 35]
+        o = out[sknow + k * 35 : sknow + (k + 1) * 35]
         tot = 0
         for i in range(25):
-            if bits[hb + i]:
-                tot += (counts >> (2 * i)) & 3
+            tot += b[i] * ((counts >> (2 * i)) & 3)
         if tot > 0:
             ftot = np.float32(tot)
             for i in range(25):
-                if bits[hb + i]:
-                    out[sb + i] = np.float32((counts >> (2 * i)) & 3) / ftot
-                else:
-                    out[sb + i] = 0
+                o[i] = np.float32(b[i] * ((counts >> (2 * i)) & 3)) / ftot
         else:
             for i in range(25):
-                out[sb + i] = 0
+                o[i] = 0
         for i in range(25, 35):
-            out[sb + i] = bits[hb + i]
+            o[i] = b[i]
     n = out.shape[0] - stotal
     if n > 0:
         if greedy_bits.shape[0] == n:
