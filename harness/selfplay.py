@@ -125,6 +125,7 @@ class SelfPlayActor:
         self._legal = np.zeros((self.B, self.P, A), np.uint8)
         self._greedy_bits = np.zeros((self.B, self.P, la), np.uint8)
         self._out = np.zeros((self.B, self.P), np.int64)
+        self._x: np.ndarray | None = None  # float32[B*P, sad_dim (+ last_action_dim)], the network input
         self.perms = op.identity_perms(self.B, self.P) if self.other_play else None
         self.rngs = np.zeros((self.B, self.P, 1), np.uint64)
         self.live = np.ones(self.B, dtype=np.bool_)  # rows still playing (False once max_games is reached)
@@ -184,7 +185,9 @@ class SelfPlayActor:
             greedy_true = true_actions[np.arange(B), cur]
         else:
             gb = self._greedy_bits.reshape(B * P, -1) if cfg.sad else None
-            x = sad_from_hle(bits.reshape(B * P, -1), game, gb)
+            if self._x is None:  # one preallocated input buffer: no fresh 0.8 MB array (and page faults) per step
+                self._x = np.empty((B * P, game.sad_dim + (game.last_action_dim if cfg.sad else 0)), np.float32)
+            x = sad_from_hle(bits.reshape(B * P, -1), game, gb, out=self._x)
             first_rows = np.repeat(self.first, P)
             a = self.agent.act_rows(x, legal.reshape(B * P, -1), first_rows, self.ctx, self.explore)
             actions = a.reshape(B, P)

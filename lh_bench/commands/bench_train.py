@@ -5,7 +5,8 @@ Measures, for one architecture Type and method:
 - the act loop (:class:`~lh_bench.harness.selfplay.SelfPlayActor`: encode every seat, batched network inference
   over all B*P rows, epsilon-greedy, engine step, packed storage into the episode builder): env steps/s;
 - pure network inference on the same batch (the same rows and recurrent state, tensors already built), the
-  same number of calls: the loop's *overhead* is ``(t_loop - t_net) / t_net``;
+  same number of calls, alternating with the loop in 5 slices: the loop's *overhead* is
+  ``(t_loop - t_net) / t_net`` of the median per-step times;
 - learner updates/s (prioritized sample, decode of the packed observations, double-Q loss, backward, Adam);
 - replay memory for the paper's buffer sizes.
 
@@ -67,29 +68,40 @@ def measure(
     agent.ensure_replay(seats=actor.seats_per_item, rows=rows)
     actor.run(8)  # compile / warm up
     sync = torch.cuda.synchronize if agent.device.type == "cuda" else (lambda: None)
-    s0 = actor.stats.env_steps
-    sync()
-    t0 = time.perf_counter()
-    actor.run(steps)
-    sync()
-    t_loop = time.perf_counter() - t0
-    env_steps = actor.stats.env_steps - s0
-
-    # pure network inference on the same rows (real observations of the current state)
     game = actor.game
-    bits = actor.engine.encode_hle().reshape(games * game.players, -1)
-    gb = np.zeros((bits.shape[0], game.last_action_dim), np.uint8) if cfg.sad else None
-    x = torch.from_numpy(sad_from_hle(bits, game, gb)).to(agent.device)
-    legal = torch.from_numpy(actor.engine.legal_mask().reshape(bits.shape[0], -1)).to(agent.device).float()
-    hid = actor.ctx.hid.clone()
-    with torch.no_grad():
-        agent.online.act(x, legal, hid)
+
+    def net_inputs():
+        """Pure network inference on the same rows: real observations of the current state, its hidden state."""
+        bits = actor.engine.encode_hle().reshape(games * game.players, -1)
+        gb = np.zeros((bits.shape[0], game.last_action_dim), np.uint8) if cfg.sad else None
+        x = torch.from_numpy(sad_from_hle(bits, game, gb)).to(agent.device)
+        legal = torch.from_numpy(actor.engine.legal_mask().reshape(bits.shape[0], -1)).to(agent.device).float()
+        return x, legal, actor.ctx.hid.clone()
+
+    # loop and network alone alternate in `rounds` slices, so drifts of the machine's speed hit both alike;
+    # the per-step times are the medians over the slices
+    rounds = max(1, min(5, steps))
+    per = [steps // rounds + (1 if r < steps % rounds else 0) for r in range(rounds)]
+    loop_t, net_t, env_steps = [], [], 0
+    for k in per:
+        s0 = actor.stats.env_steps
         sync()
         t0 = time.perf_counter()
-        for _ in range(steps):
-            _, hid = agent.online.act(x, legal, hid)
+        actor.run(k)
         sync()
-    t_net = time.perf_counter() - t0
+        loop_t.append((time.perf_counter() - t0) / k)
+        env_steps += actor.stats.env_steps - s0
+        x, legal, hid = net_inputs()
+        with torch.no_grad():
+            agent.online.act(x, legal, hid)
+            sync()
+            t0 = time.perf_counter()
+            for _ in range(k):
+                _, hid = agent.online.act(x, legal, hid)
+            sync()
+        net_t.append((time.perf_counter() - t0) / k)
+    t_loop = sum(t * k for t, k in zip(loop_t, per))
+    loop_step, net_step = float(np.median(loop_t)), float(np.median(net_t))
 
     while not agent.ready():
         actor.run(8)
@@ -111,9 +123,10 @@ def measure(
         "rows": games * game.players,
         "act_steps": steps,
         "env_steps_per_s": env_steps / t_loop,
-        "loop_s_per_step": t_loop / steps,
-        "net_s_per_step": t_net / steps,
-        "overhead_vs_net": (t_loop - t_net) / t_net,
+        "loop_s_per_step": loop_step,
+        "net_s_per_step": net_step,
+        "overhead_vs_net": (loop_step - net_step) / net_step,
+        "rounds": rounds,
         "updates": updates,
         "batch_items": cfg.effective(game.players)["batch_size"] if item_seats > 1 else batch,
         "updates_per_s": updates / t_upd,
