@@ -26,7 +26,6 @@ Determinism: on CPU, equal seeds and equal ``torch_threads`` give identical weig
 from __future__ import annotations
 
 import copy
-import hashlib
 from pathlib import Path
 
 import numpy as np
@@ -34,6 +33,7 @@ import torch
 import torch.nn.functional as F
 
 from lh_bench.errors import LhBenchError
+from lh_bench.suite.pool import sha256_file
 from lh_bench.suite.rules import GameConfig
 
 from .r2d2_config import R2D2Config
@@ -432,14 +432,6 @@ class R2D2Agent:
 
 
 # ---------------------------------------------------------------------------------------------- loading
-def sha256_file(path: str | Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
 def save_weights(agent: R2D2Agent, path: str | Path) -> str:
     """Write the agent's weights file (``torch.save`` of :meth:`R2D2Agent.weights_dict`); returns its sha256."""
     path = Path(path)

@@ -211,27 +211,7 @@ PRESETS: dict[str, dict] = {
         torch_threads=1,
     ),
     # the trained default pool: BC 6000 updates of 64 sequences on fresh teacher games, then 400 RL updates
-    "cpu_pool": dict(
-        num_games=128,
-        replay_capacity=4096,
-        burn_in=512,
-        batch_size=32,
-        act_steps_per_round=8,
-        updates_per_round=1,
-        total_updates=400,
-        target_sync=100,
-        eval_every=200,
-        eval_games=1000,
-        bc_updates=6000,
-        bc_games=4096,
-        bc_batch_size=64,
-        bc_lr=2e-3,
-        bc_lr_final=2e-4,
-        bc_loss="ce",
-        bc_td_weight=0.25,
-        lr=6.25e-5,
-        torch_threads=1,
-    ),
+    "cpu_pool": {},  # filled in below from cpu_small
     # CI: seconds; tiny network (Type-1 shape at hidden 64)
     "smoke": dict(
         hidden=64,
@@ -252,6 +232,17 @@ PRESETS: dict[str, dict] = {
         torch_threads=1,
     ),
 }
+
+
+PRESETS["cpu_pool"] = dict(
+    PRESETS["cpu_small"],
+    total_updates=400,
+    eval_every=200,
+    eval_games=1000,
+    bc_updates=6000,
+    bc_games=4096,
+    bc_lr_final=2e-4,
+)
 
 
 def make_config(

@@ -109,24 +109,7 @@ def encode_public(s, g, observer, cfg, out, board):
             for i in range(s.discards[g, c * 5 + r]):
                 out[base + i] = 1
     o += DECK_SIZE
-    if s.la_player[g] >= 0:
-        encode_last_action(
-            out,
-            o,
-            observer,
-            P,
-            H,
-            s.la_player[g],
-            s.la_type[g],
-            s.la_target[g],
-            s.la_color[g],
-            s.la_rank[g],
-            s.la_reveal[g],
-            s.la_index[g],
-            s.la_card[g],
-            s.la_scored[g],
-            s.la_info[g],
-        )
+    _write_last_action(s, g, observer, cfg, out, o)
     return o + 2 * P + 4 + 10 + 2 * H + 27
 
 
