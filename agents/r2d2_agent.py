@@ -36,6 +36,7 @@ from lh_bench.errors import LhBenchError
 from lh_bench.suite.pool import sha256_file
 from lh_bench.suite.rules import GameConfig
 
+from .epsilon_greedy import epsilon_greedy
 from .r2d2_config import R2D2Config
 from .r2d2_net import R2D2Net, greedy_from_q
 from .replay import EpisodeBuilder, ItemLayout, SequenceReplay, hle_bits_from_sad, rng_state, set_rng_state
@@ -62,6 +63,26 @@ class RowContext:
         self.hid = net.initial_state(self.rows, device)
         self.eps = np.zeros(self.rows, dtype=np.float64)
         self.greedy = np.full(self.rows, net.out_dim - 1, dtype=np.int64)
+        self._views: tuple | None = None  # (x, legal, x tensor, legal tensor) sharing the arrays' memory
+
+    def tensors(self, x: np.ndarray, legal: np.ndarray, device) -> tuple[torch.Tensor, torch.Tensor]:
+        """``x`` and ``legal`` as float32 tensors on ``device``. On the CPU, arrays that are already contiguous
+        float32 are wrapped without a copy, and a caller that passes the same arrays every step (the
+        self-play actor's buffers) gets the same wrapping tensors back, which see the arrays' new contents."""
+        v = self._views
+        if v is not None and v[0] is x and v[1] is legal:
+            return v[2], v[3]
+        xt = torch.from_numpy(np.ascontiguousarray(x, dtype=np.float32)).to(device)
+        lt = torch.from_numpy(np.ascontiguousarray(legal)).to(device).float()
+        shares = (
+            xt.device.type == "cpu"
+            and isinstance(x, np.ndarray)
+            and isinstance(legal, np.ndarray)
+            and xt.data_ptr() == x.ctypes.data
+            and lt.data_ptr() == legal.ctypes.data
+        )
+        self._views = (x, legal, xt, lt) if shares else None
+        return xt, lt
 
 
 class R2D2Agent:
@@ -158,30 +179,34 @@ class R2D2Agent:
             torch.set_num_threads(n)
 
     def act_rows(self, x: np.ndarray, legal: np.ndarray, first: np.ndarray, ctx: RowContext, explore: bool):
-        """Actions int64[N] for N rows: ``x`` float32[N, D], ``legal`` uint8[N, A], ``first`` bool[N].
+        """Actions int64[N] for N rows: ``x`` float32[N, D], ``legal`` [N, A] of 0/1 (uint8, or float32 to save
+        a conversion), ``first`` bool[N].
 
         Rows with ``first`` start from the zero recurrent state (and draw a new epsilon when exploring). The
         greedy actions are left in ``ctx.greedy``."""
         self._pin_threads()
         first = np.asarray(first, dtype=np.bool_)
         if first.any():
-            f = torch.from_numpy(np.flatnonzero(first)).to(self.device)
-            ctx.hid[:, :, f] = 0.0
+            f = np.flatnonzero(first)
+            ctx.hid.index_fill_(2, torch.from_numpy(f).to(self.device), 0.0)
             if explore:
-                ctx.eps[first] = self.eps_list[self.rng.integers(0, len(self.eps_list), size=int(first.sum()))]
-        xt = torch.from_numpy(np.ascontiguousarray(x, dtype=np.float32)).to(self.device)
-        lt = torch.from_numpy(np.ascontiguousarray(legal)).to(self.device).float()
-        with torch.no_grad():
+                ctx.eps[f] = self.eps_list[self.rng.integers(0, len(self.eps_list), size=f.shape[0])]
+        xt, lt = ctx.tensors(x, legal, self.device)
+        if torch.is_grad_enabled():
+            with torch.no_grad():
+                greedy, ctx.hid = self.online.act(xt, lt, ctx.hid)
+        else:  # the caller turned autograd off around many steps (SelfPlayActor.run)
             greedy, ctx.hid = self.online.act(xt, lt, ctx.hid)
-        greedy = greedy.cpu().numpy()
+        greedy = greedy.numpy() if greedy.device.type == "cpu" else greedy.cpu().numpy()
         ctx.greedy = greedy
         if not explore:
             return greedy.copy()
-        n = greedy.shape[0]
-        u = self.rng.random(n)
-        noise = self.rng.random((n, legal.shape[1])) * legal
-        rand = noise.argmax(axis=1)
-        return np.where(u < ctx.eps, rand, greedy).astype(np.int64)
+        n, A = greedy.shape[0], legal.shape[1]
+        # one draw of n * (A + 1) uniforms: the same stream as random(n) then random((n, A))
+        r = self.rng.random(n * (A + 1))
+        out = np.empty(n, dtype=np.int64)
+        epsilon_greedy(greedy, r[:n], r[n:].reshape(n, A), np.ascontiguousarray(legal), ctx.eps, out)
+        return out
 
     # Policy protocol
     def reset(self, batch_size: int, seed: int) -> None:
@@ -226,11 +251,33 @@ class R2D2Agent:
             step["aux"] = np.packbits(np.asarray(a, dtype=np.uint8), axis=-1)[:, None]
         self.observe_packed(step, first, done, seats=1)
 
-    def observe_packed(self, step: dict[str, np.ndarray], first, done, seats: int = 1) -> int:
-        """One step of R rows in packed form (fields [R, seats, bytes], see :class:`EpisodeBuilder`)."""
-        rows = step["action"].shape[0]
-        self.ensure_replay(seats=seats, rows=rows)
-        return self.builder.add(step, first, done, self.replay)
+    def _builder_for(self, rows: int, seats: int) -> EpisodeBuilder:
+        b, r = self.builder, self.replay
+        # ensure_replay would change nothing when the builder fits and shares the replay's layout (the hot path)
+        if (
+            b is None
+            or r is None
+            or b.rows != rows
+            or b.layout.seats != seats
+            or not (b.layout is r.layout or b.layout == r.layout)
+        ):
+            self.ensure_replay(seats=seats, rows=rows)
+        return self.builder
+
+    def observe_packed(self, step: dict[str, np.ndarray], first, done, seats: int = 1, rows_per_game: int = 1) -> int:
+        """One step of R rows (fields [R, seats, bytes] packed or [R, seats, bits] unpacked; ``reward``,
+        ``first``, ``done`` per group of ``rows_per_game`` rows; see :meth:`EpisodeBuilder.add`)."""
+        return self._builder_for(step["action"].shape[0], seats).add(step, first, done, self.replay, rows_per_game)
+
+    def observe_begin(self, step: dict[str, np.ndarray], first, seats: int = 1, rows_per_game: int = 1) -> None:
+        """:meth:`observe_packed` in two halves (the self-play actor's hot path): the observation fields of the
+        step (``obs``, ``legal``, optional ``greedy``, ``aux``) now, ..."""
+        self._builder_for(step["obs"].shape[0], seats).begin(step, first, rows_per_game)
+
+    def observe_end(self, action, reward, done, rows_per_game: int = 1) -> int:
+        """... and ``action`` int[R, seats], ``reward``, ``done`` once the move is made (same rows as the
+        :meth:`observe_begin` before it, nothing else in between). Returns the episodes pushed."""
+        return self.builder.end(action, reward, done, self.replay, rows_per_game)
 
     # ------------------------------------------------------------------ learning
     def loss(self, batch: dict[str, torch.Tensor], weights: torch.Tensor):

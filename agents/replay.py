@@ -35,7 +35,7 @@ from numba import njit
 
 from lh_bench.suite.encode_hle import hle_offsets
 from lh_bench.suite.encode_sad import sad_offsets
-from lh_bench.suite.packing import packed_len, sad_from_hle
+from lh_bench.suite.packing import pack_row, packed_len, sad_from_hle
 from lh_bench.suite.rules import GameConfig
 
 
@@ -124,6 +124,18 @@ def _tree_find(tree, leaf0, size, u, out):
         out[k] = j
 
 
+@njit(cache=True, _nrt=False)
+def _copy_items(src, rows, dst, slots):
+    """``dst[slots[i]] = src[rows[i]]`` for every i: ``src`` [R, M], ``dst`` [N, M] of one dtype (a field of
+    the layout flattened per item)."""
+    M = src.shape[1]
+    for i in range(rows.shape[0]):
+        a = src[rows[i]]
+        b = dst[slots[i]]
+        for j in range(M):
+            b[j] = a[j]
+
+
 # ---------------------------------------------------------------------------------------------- replay
 class SequenceReplay:
     """Prioritized replay of ``capacity`` items of one :class:`ItemLayout` (see the module docstring)."""
@@ -164,6 +176,25 @@ class SequenceReplay:
         self.seq_len[slots] = seq_len
         prio = np.full(len(slots), self.max_priority**self.alpha, dtype=np.float64)
         _tree_set(self.tree, self.leaf0, slots.astype(np.int64), prio)
+        self.pos = int((self.pos + k) % self.capacity)
+        self.size = min(self.capacity, self.size + k)
+        self.added += k
+        return slots
+
+    def add_rows(self, src: dict[str, np.ndarray], rows: np.ndarray, seq_len: np.ndarray) -> np.ndarray:
+        """``add({k: v[rows] for k, v in src.items()}, seq_len)`` without the intermediate copies: items
+        ``rows`` (int64[K]) of ``src`` (fields [R, ...] as in the layout, e.g. an episode builder's buffers)."""
+        k = int(rows.shape[0])
+        if k == 0:
+            return np.zeros(0, dtype=np.int64)
+        if k > self.capacity:
+            return self.add({n: a[rows] for n, a in src.items()}, seq_len)
+        slots = (self.pos + np.arange(k)) % self.capacity
+        for name, arr in self.data.items():
+            _copy_items(src[name].reshape(src[name].shape[0], -1), rows, arr.reshape(self.capacity, -1), slots)
+        self.seq_len[slots] = seq_len
+        prio = np.full(k, self.max_priority**self.alpha, dtype=np.float64)
+        _tree_set(self.tree, self.leaf0, slots, prio)
         self.pos = int((self.pos + k) % self.capacity)
         self.size = min(self.capacity, self.size + k)
         self.added += k
@@ -275,13 +306,79 @@ set_rng_state = _set_rng_state
 
 
 # ---------------------------------------------------------------------------------------------- episodes
+@njit(cache=True, _nrt=False)
+def _put_row(src, dst):
+    """``dst`` uint8[K] <- ``src``: a copy when ``src`` is K bytes already packed, else ``src`` uint8[D] of 0/1
+    (D > K) packed (:func:`lh_bench.suite.packing.pack_row`)."""
+    K = dst.shape[0]
+    if src.shape[0] == K:
+        for k in range(K):
+            dst[k] = src[k]
+    else:
+        pack_row(src, dst)
+
+
+@njit(cache=True, _nrt=False)
+def _builder_begin(
+    b_obs, b_legal, b_action, b_reward, b_greedy, b_aux, pos, active, obs, legal, greedy, aux, first, rpg
+):
+    """First half of a step (see :meth:`EpisodeBuilder.begin`): rows of games with ``first`` start afresh
+    (buffers zeroed, position 0, active); every active row gets the step's observation fields at its position.
+    ``b_*`` are the builder's buffers [R, T, ...] (``b_greedy``/``b_aux`` with a last axis of 0 when not
+    stored), ``pos`` int64[R], ``active`` bool[R], ``rpg`` rows per game."""
+    S = b_obs.shape[2]
+    for r in range(b_obs.shape[0]):
+        if first[r // rpg]:
+            b_obs[r] = 0
+            b_legal[r] = 0
+            b_action[r] = 0
+            b_reward[r] = 0
+            b_greedy[r] = 0
+            b_aux[r] = 0
+            pos[r] = 0
+            active[r] = True
+        if not active[r]:
+            continue
+        t = pos[r]
+        for s in range(S):
+            _put_row(obs[r, s], b_obs[r, t, s])
+            _put_row(legal[r, s], b_legal[r, t, s])
+            if b_greedy.shape[3] > 0:
+                _put_row(greedy[r, s], b_greedy[r, t, s])
+            if b_aux.shape[3] > 0:
+                _put_row(aux[r, s], b_aux[r, t, s])
+
+
+@njit(cache=True, _nrt=False)
+def _builder_end(b_action, b_reward, pos, active, action, reward, done, rpg, ended):
+    """Second half (see :meth:`EpisodeBuilder.end`): actions and rewards of the active rows, positions advanced;
+    rows that end are listed in ``ended`` (increasing) and marked inactive; returns how many."""
+    T, S = b_action.shape[1], b_action.shape[2]
+    n_end = 0
+    for r in range(b_action.shape[0]):
+        if not active[r]:
+            continue
+        g = r // rpg
+        t = pos[r]
+        for s in range(S):
+            b_action[r, t, s] = action[r, s]
+        b_reward[r, t] = reward[g]
+        pos[r] = t + 1
+        if done[g] or t + 1 >= T:
+            ended[n_end] = r
+            n_end += 1
+            active[r] = False
+    return n_end
+
+
 class EpisodeBuilder:
     """Collects ``rows`` concurrent episodes step by step and pushes each finished one into a replay.
 
-    ``add`` takes one step of every row: packed fields shaped [R, S, bytes], ``action`` int[R, S], ``reward``
-    [R], ``first``/``done`` bool[R]. A row becomes active on ``first`` (any unfinished episode of that row is
-    dropped) and inactive after ``done``; steps of inactive rows are ignored. An episode that reaches
-    ``seq_len`` steps without ``done`` is stored as it is (ending there)."""
+    ``add`` takes one step of every row: fields shaped [R, S, bytes] packed or [R, S, bits] unpacked (0/1),
+    ``action`` int[R, S], and per group of ``rows_per_game`` consecutive rows (one game) ``reward`` int[G],
+    ``first``/``done`` bool[G] (G = R / rows_per_game). A row becomes active on ``first`` (any unfinished
+    episode of that row is dropped, its buffers zeroed) and inactive after ``done``; steps of inactive rows are
+    ignored. An episode that reaches ``seq_len`` steps without ``done`` is stored as it is (ending there)."""
 
     def __init__(self, layout: ItemLayout, rows: int):
         self.layout, self.rows = layout, int(rows)
@@ -289,31 +386,65 @@ class EpisodeBuilder:
         self.pos = np.zeros(self.rows, dtype=np.int64)
         self.active = np.zeros(self.rows, dtype=np.bool_)
         self.finished = 0
+        self._ended = np.zeros(self.rows, dtype=np.int64)
+        T, S = layout.seq_len, layout.seats
+        self._none = np.zeros((self.rows, T, S, 0), np.uint8)  # stands in for a field that is not stored
+        self._none_src = np.zeros((self.rows, S, 0), np.uint8)
 
-    def add(self, step: dict[str, np.ndarray], first: np.ndarray, done: np.ndarray, replay: SequenceReplay) -> int:
-        """Record one step; returns the number of episodes pushed into ``replay``."""
-        first = np.asarray(first, dtype=np.bool_)
-        done = np.asarray(done, dtype=np.bool_)
-        if first.any():
-            f = np.flatnonzero(first)
-            for arr in self.buf.values():
-                arr[f] = 0
-            self.pos[f] = 0
-            self.active[f] = True
-        rows = np.flatnonzero(self.active)
-        if rows.size == 0:
+    def begin(self, step: dict[str, np.ndarray], first: np.ndarray, rows_per_game: int = 1) -> None:
+        """First half of :meth:`add`: the observation fields (``obs``, ``legal``, optional ``greedy``, ``aux``)
+        and ``first``. Called right after the observation is built (its bits are still in cache)."""
+        b = self.buf
+        _builder_begin(
+            b["obs"],
+            b["legal"],
+            b["action"],
+            b["reward"],
+            b.get("greedy", self._none),
+            b.get("aux", self._none),
+            self.pos,
+            self.active,
+            step["obs"],
+            step["legal"],
+            step.get("greedy", self._none_src),
+            step.get("aux", self._none_src),
+            np.asarray(first, dtype=np.bool_),
+            int(rows_per_game),
+        )
+
+    def end(self, action, reward, done, replay: SequenceReplay, rows_per_game: int = 1) -> int:
+        """Second half of :meth:`add`: ``action`` int[R, S], ``reward`` int[G], ``done`` bool[G]; pushes the
+        episodes that end into ``replay`` and returns their number."""
+        b = self.buf
+        n = _builder_end(
+            b["action"],
+            b["reward"],
+            self.pos,
+            self.active,
+            action,
+            reward,
+            np.asarray(done, dtype=np.bool_),
+            int(rows_per_game),
+            self._ended,
+        )
+        if n == 0:
             return 0
-        t = self.pos[rows]
-        for name, arr in self.buf.items():
-            arr[rows, t] = step[name][rows]
-        self.pos[rows] += 1
-        end = rows[done[rows] | (self.pos[rows] >= self.layout.seq_len)]
-        if end.size == 0:
-            return 0
-        replay.add({k: v[end] for k, v in self.buf.items()}, self.pos[end].astype(np.int16))
-        self.active[end] = False
-        self.finished += int(end.size)
-        return int(end.size)
+        end = self._ended[:n].copy()
+        replay.add_rows(b, end, self.pos[end].astype(np.int16))
+        self.finished += n
+        return n
+
+    def add(
+        self,
+        step: dict[str, np.ndarray],
+        first: np.ndarray,
+        done: np.ndarray,
+        replay: SequenceReplay,
+        rows_per_game: int = 1,
+    ) -> int:
+        """Record one step (:meth:`begin` then :meth:`end`); returns the number of episodes pushed."""
+        self.begin(step, first, rows_per_game)
+        return self.end(step["action"], step["reward"], done, replay, rows_per_game)
 
     def state_dict(self) -> dict:
         return {

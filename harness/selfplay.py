@@ -41,10 +41,13 @@ from lh_bench.agents.r2d2_config import R2D2Config
 from lh_bench.agents.rule_policies import agent_rng_seed, rule_act
 from lh_bench.agents.rule_pool import RuleAgentSpec, get_rule_agent
 from lh_bench.errors import LhBenchError
+from lh_bench.harness import act_kernels
 from lh_bench.suite import GameConfig, HanabiEngine
 from lh_bench.suite import observe as ob
 from lh_bench.suite import other_play as op
-from lh_bench.suite.packing import sad_from_hle
+from lh_bench.suite.encode_sad import own_hand_trinary_parallel, own_hand_trinary_serial
+from lh_bench.suite.jit import num_chunks
+from lh_bench.suite.packing import NUM_CARD_IDS, packed_len, sad_from_hle
 from lh_bench.suite.rules import RUNNING, TRUNCATED
 
 EVAL_SEED0 = 1
@@ -120,13 +123,33 @@ class SelfPlayActor:
         self.stats = ActorStats()
         self.ctx = agent.new_context(self.B * self.P)
         A, la = self.game.num_actions, self.game.last_action_dim
+        D, W = self.game.hle_dim, self.game.sad_dim + (la if self.cfg.sad else 0)
         self.noop = self.game.noop
-        self._bits = np.zeros((self.B, self.P, self.game.hle_dim), np.uint8)
+        self._rows = self.B * self.P // self.seats_per_item  # episode-builder rows: seats (IQL) or games (VDN)
+        # preallocated step buffers (each step overwrites them; views are made once)
+        net = teacher is None
+        self._bits = np.zeros((0 if net else self.B, self.P, D), np.uint8)  # the teacher reads full bits
+        self._packed = np.zeros((self.B * self.P if net else 0, packed_len(D)), np.uint8)  # the network's, packed
+        self._scratch = np.zeros((num_chunks(self.B), self.P, D), np.uint8)  # one game's bits (per chunk)
         self._legal = np.zeros((self.B, self.P, A), np.uint8)
-        self._greedy_bits = np.zeros((self.B, self.P, la), np.uint8)
+        self._true_legal = np.zeros((self.B if self.other_play else 0, self.P, A), np.uint8)
+        net_rows = self.B * self.P if net else 0
+        self._x = np.zeros((net_rows, W), np.float32)  # the network input
+        self._legal_f = np.zeros((net_rows, A), np.float32)
+        self._counts = np.zeros((num_chunks(self.B), NUM_CARD_IDS), np.int32)  # scratch of the sad kernel
+        # SAD greedy section of the current observation and of the next one (swapped after each step)
+        self._greedy_bits = np.zeros((self.B, self.P, la if self.cfg.sad else 0), np.uint8)
+        self._greedy_next = np.zeros_like(self._greedy_bits)
+        self._greedy_rows = self._greedy_bits.reshape(self.B * self.P, self._greedy_bits.shape[2])
+        self._aux = np.zeros((self.B, self.P, self.game.hand_size * 3), np.uint8)
         self._out = np.zeros((self.B, self.P), np.int64)
-        self._x: np.ndarray | None = None  # float32[B*P, sad_dim (+ last_action_dim)], the network input
+        self._greedy_true = np.zeros(self.B, np.int64)
+        self._running = np.zeros(self.B, np.bool_)
+        self._reward = np.zeros(self.B, np.int16)
+        self._done = np.zeros(self.B, np.bool_)
         self.perms = op.identity_perms(self.B, self.P) if self.other_play else None
+        self._perm_arg = self.perms if self.other_play else np.zeros((0, self.P, 5), np.int8)
+        self._step_fields = self._fields()
         self.rngs = np.zeros((self.B, self.P, 1), np.uint64)
         self.live = np.ones(self.B, dtype=np.bool_)  # rows still playing (False once max_games is reached)
         seeds = self._take_seeds(self.B)
@@ -150,6 +173,22 @@ class SelfPlayActor:
             _seat_rngs(seeds, which, self.P, self.rngs)
         self._greedy_bits[which] = 0
 
+    def _swap_greedy(self) -> None:
+        self._greedy_bits, self._greedy_next = self._greedy_next, self._greedy_bits
+        self._greedy_rows = self._greedy_bits.reshape(self.B * self.P, self._greedy_bits.shape[2])
+        self._step_fields = self._fields()
+
+    def _fields(self) -> dict[str, np.ndarray]:
+        """Views [rows, seats_per_item, ...] of the step buffers, the observation fields of the episode builder."""
+        r, s = self._rows, self.seats_per_item
+        obs = self._packed if self.teacher is None else self._bits  # packed (network) or bits (teacher)
+        f = {"obs": obs.reshape(r, s, obs.shape[-1]), "legal": self._legal.reshape(r, s, -1)}
+        if self.cfg.sad:
+            f["greedy"] = self._greedy_bits.reshape(r, s, -1)
+        if self.cfg.aux_weight > 0:
+            f["aux"] = self._aux.reshape(r, s, -1)
+        return f
+
     @property
     def done_all(self) -> bool:
         return not self.live.any()
@@ -157,82 +196,98 @@ class SelfPlayActor:
     def run(self, steps: int) -> int:
         """``steps`` engine steps of all games; returns episodes pushed into the replay."""
         pushed = 0
-        for _ in range(steps):
-            if self.done_all:
-                break
-            pushed += self.step()
+        with torch.no_grad():  # acting only: one autograd switch for all the steps
+            for _ in range(steps):
+                if self.done_all:
+                    break
+                pushed += self.step()
         return pushed
 
+    def _observe(self) -> None:
+        """Network acting: ``_packed`` (the packed bits), ``_legal``, the network input ``_x`` and ``_legal_f``;
+        teacher: ``_bits`` and ``_legal``. One fused kernel (:mod:`lh_bench.harness.act_kernels`)."""
+        eng = self.engine
+        eng._require_reset()
+        if self.teacher is None:
+            fn = act_kernels.observe_packed_parallel if eng.parallel else act_kernels.observe_packed_serial
+            fn(
+                eng.state,
+                eng.cfg,
+                self._perm_arg,
+                self.other_play,
+                self._true_legal,
+                self._scratch if eng.parallel else self._scratch[0],
+                self._packed,
+                self._legal,
+                self._greedy_rows,
+                self._x,
+                self._legal_f,
+                self._counts if eng.parallel else self._counts[0],
+            )
+        else:
+            fn = act_kernels.observe_bits_parallel if eng.parallel else act_kernels.observe_bits_serial
+            fn(eng.state, eng.cfg, self._perm_arg, self.other_play, self._true_legal, self._bits, self._legal)
+
     def step(self) -> int:
-        eng, B, P, cfg, game = self.engine, self.B, self.P, self.cfg, self.game
-        bits = ob.encode_hle(eng, out=self._bits, perm=self.perms)
-        legal = ob.legal_mask(eng, out=self._legal, perm=self.perms)
-        cur = eng.cur_player.astype(np.int64)
-        running = eng.status == RUNNING
+        eng, B, P, cfg = self.engine, self.B, self.P, self.cfg
+        self._observe()
+        bits, legal = self._bits, self._legal
+        per_game = 1 if self.vdn else P
+        if self.store:  # the observation half of the step goes into the episode builder while it is in cache
+            if cfg.aux_weight > 0:  # the AUX target of the state before the move
+                (own_hand_trinary_parallel if eng.parallel else own_hand_trinary_serial)(eng.state, eng.cfg, self._aux)
+            self.agent.observe_begin(self._step_fields, self.first & self.live, self.seats_per_item, per_game)
         if self.teacher is not None:
             tb = eng.encode_hle() if self.other_play else bits
             tl = eng.legal_mask() if self.other_play else legal
             rule_actions(
                 self.code, self.params, tb, tl, eng.state.cur, eng.state.status, self.rngs, self.noop, self._out
             )
-            true_actions = self._out.copy()
+            true_actions = self._out
             if self.other_play:
                 actions = np.empty_like(true_actions)
                 for p in range(P):
                     op.moves_to_perm(true_actions[:, p], np.full(B, p, np.int8), self.perms, eng.cfg, actions[:, p])
             else:
                 actions = true_actions
-            greedy_true = true_actions[np.arange(B), cur]
+            greedy_rows, greedy_perm = true_actions.reshape(B * P), False  # the teacher's moves, true colours
         else:
-            gb = self._greedy_bits.reshape(B * P, -1) if cfg.sad else None
-            if self._x is None:  # one preallocated input buffer: no fresh 0.8 MB array (and page faults) per step
-                self._x = np.empty((B * P, game.sad_dim + (game.last_action_dim if cfg.sad else 0)), np.float32)
-            x = sad_from_hle(bits.reshape(B * P, -1), game, gb, out=self._x)
-            first_rows = np.repeat(self.first, P)
-            a = self.agent.act_rows(x, legal.reshape(B * P, -1), first_rows, self.ctx, self.explore)
+            a = self.agent.act_rows(self._x, self._legal_f, np.repeat(self.first, P), self.ctx, self.explore)
             actions = a.reshape(B, P)
             true_actions = ob.to_true_actions(eng, actions, self.perms) if self.other_play else actions
-            g_seat = self.ctx.greedy.reshape(B, P)[np.arange(B), cur]
-            greedy_true = ob.to_true_moves(eng, g_seat, self.perms) if self.other_play else g_seat
-        greedy_true = np.where(running, greedy_true, -1)
-        step = None
-        if self.store:
-            step = {
-                "obs": np.packbits(bits, axis=-1),
-                "legal": np.packbits(legal, axis=-1),
-                "action": actions.astype(np.int8),
-            }
-            if cfg.sad:
-                step["greedy"] = np.packbits(self._greedy_bits, axis=-1)
-            if cfg.aux_weight > 0:
-                step["aux"] = np.packbits(ob.own_hand_trinary(eng), axis=-1)
-        if cfg.sad:
-            nxt = ob.greedy_section(eng, greedy_true, perm=self.perms)
-            self._greedy_bits[...] = nxt > 0.5
-        score_before = eng.score.astype(np.int16)
-        reward, done = eng.step(true_actions)
-        reward = np.rint(reward).astype(np.int16)
-        trunc = eng.status == TRUNCATED
-        if cfg.truncation_penalty and trunc.any():
-            reward[trunc] = -score_before[trunc]
-        done = done & self.live
-        n_run = int((running & self.live).sum())
+            greedy_rows, greedy_perm = self.ctx.greedy, self.other_play
+        eng._require_reset()
+        fn = act_kernels.advance_parallel if eng.parallel else act_kernels.advance_serial
+        code, _, _, n_run = fn(
+            eng.state,
+            eng.cfg,
+            self._perm_arg,
+            greedy_perm,
+            np.ascontiguousarray(true_actions, dtype=np.int64),
+            greedy_rows,
+            bool(cfg.sad),
+            self._greedy_true,
+            self._greedy_next,
+            bool(cfg.truncation_penalty),
+            self.live,
+            self._running,
+            self._reward,
+            self._done,
+        )
+        if code != 0:
+            eng._check_actions(true_actions)  # raises the engine's message for the bad action; nothing changed
+            raise AssertionError("advance kernel and engine disagree on an action")
+        reward, done = self._reward, self._done
         self.stats.env_steps += n_run
         pushed = 0
         if self.store:
-            step["reward"] = reward.astype(np.int8)
-            if self.vdn:
-                pushed = self.agent.observe_packed(step, self.first & self.live, done, seats=P)
-            else:
-                flat = {
-                    k: (v.reshape(B * P, 1, *v.shape[2:]) if k != "reward" else np.repeat(v, P))
-                    for k, v in step.items()
-                }
-                pushed = self.agent.observe_packed(flat, np.repeat(self.first & self.live, P), np.repeat(done, P), 1)
+            pushed = self.agent.observe_end(actions.reshape(self._rows, self.seats_per_item), reward, done, per_game)
+        if cfg.sad:
+            self._swap_greedy()
         self.first[:] = False
         if done.any():
             fin = eng.score[done].astype(np.float64)
-            fin[trunc[done]] = 0.0
+            fin[eng.status[done] == TRUNCATED] = 0.0
             self.stats.episodes += int(done.sum())
             self.stats.score_sum += float(fin.sum())
             self.stats.recent = (self.stats.recent + fin.tolist())[-1000:]

@@ -56,10 +56,40 @@ def unpack_hle(packed: np.ndarray, dim: int | GameConfig, out: np.ndarray | None
     return out
 
 
+NUM_CARD_IDS = 25  # colours x ranks
+
+
 @kernel
-def sad_from_hle_row(bits, cfg, greedy_bits, out):
+def pack_row(src, dst):
+    """``src`` uint8[D] of 0/1 -> ``dst`` uint8[ceil(D/8)], as ``np.packbits`` packs it (bit i of the row in bit
+    ``7 - i % 8`` of byte ``i // 8``, nonzero = 1, the last byte padded with zeros)."""
+    D = src.shape[0]
+    full = D // 8
+    for k in range(full):  # plain indexing (no sub-view per byte) lets LLVM vectorise this loop
+        j = 8 * k
+        dst[k] = (
+            ((src[j] != 0) << 7)
+            | ((src[j + 1] != 0) << 6)
+            | ((src[j + 2] != 0) << 5)
+            | ((src[j + 3] != 0) << 4)
+            | ((src[j + 4] != 0) << 3)
+            | ((src[j + 5] != 0) << 2)
+            | ((src[j + 6] != 0) << 1)
+            | (src[j + 7] != 0)
+        )
+    if 8 * full < D:
+        v = 0
+        for i in range(8 * full, D):
+            if src[i] != 0:
+                v |= 1 << (7 - (i - 8 * full))
+        dst[full] = v
+
+
+@kernel
+def sad_from_hle_row(bits, cfg, greedy_bits, out, counts):
     """One row: ``bits`` uint8[hle_dim] (canonical encoding) -> ``out`` float32[sad_dim] or [sad_dim + la]
-    (then the greedy section is copied from ``greedy_bits`` uint8[la]; zeros if ``greedy_bits`` is empty)."""
+    (then the greedy section is copied from ``greedy_bits`` uint8[la]; zeros if ``greedy_bits`` is empty).
+    ``counts`` int32[25] is scratch (the copies of each card id not yet seen in public)."""
     P, H, max_info, max_life = cfg[0], cfg[1], cfg[2], cfg[3]
     hboard, _, _, hknow, htotal = hle_offsets(cfg)
     sboard, sknow, stotal, _ = sad_offsets(cfg)
@@ -68,18 +98,14 @@ def sad_from_hle_row(bits, cfg, greedy_bits, out):
     o = out[:own]
     for i in range(own):
         o[i] = 0
-    o = out[own : own + hboard]
-    b = bits[:hboard]
-    for i in range(hboard):
-        o[i] = b[i]
-    o = out[sboard : sboard + hknow - hboard]
-    b = bits[hboard:hknow]
-    for i in range(hknow - hboard):
+    # after the own-hand slot the layout is the bits shifted by `own`, except the V0 beliefs (rewritten below)
+    o = out[own : own + htotal]
+    b = bits[:htotal]
+    for i in range(htotal):
         o[i] = b[i]
     # public counts from the fireworks and discard sections
     fw = hboard + 50 - P * H
     disc = fw + 25 + max_info + max_life
-    counts = 0  # 25 counts of 0..3, two bits per card id (no allocation in kernels)
     for c in range(5):
         f = 0
         for r in range(5):
@@ -92,22 +118,23 @@ def sad_from_hle_row(bits, cfg, greedy_bits, out):
                 n -= bits[base + i]
             if r < f:
                 n -= 1
-            counts |= np.int64(n) << (2 * (c * 5 + r))
+            counts[c * 5 + r] = n
+    # V0 belief of each card: plausible x count, normalised. The trip count is the scratch's runtime length:
+    # a literal 25 is unrolled into 25 scalar divisions, a runtime one is vectorised by LLVM's loop vectoriser
+    nid = counts.shape[0]
     for k in range(P * H):
-        b = bits[hknow + k * 35 : hknow + (k + 1) * 35]
-        o = out[sknow + k * 35 : sknow + (k + 1) * 35]
+        b = bits[hknow + k * 35 : hknow + k * 35 + nid]
+        o = out[sknow + k * 35 : sknow + k * 35 + nid]
         tot = 0
-        for i in range(25):
-            tot += b[i] * ((counts >> (2 * i)) & 3)
+        for i in range(nid):
+            tot += np.int32(b[i]) * counts[i]
         if tot > 0:
             ftot = np.float32(tot)
-            for i in range(25):
-                o[i] = np.float32(b[i] * ((counts >> (2 * i)) & 3)) / ftot
+            for i in range(nid):
+                o[i] = np.float32(np.int32(b[i]) * counts[i]) / ftot
         else:
-            for i in range(25):
+            for i in range(nid):
                 o[i] = 0
-        for i in range(25, 35):
-            o[i] = b[i]
     n = out.shape[0] - stotal
     if n > 0:
         if greedy_bits.shape[0] == n:
@@ -119,26 +146,27 @@ def sad_from_hle_row(bits, cfg, greedy_bits, out):
 
 
 @kernel
-def sad_from_hle_range(bits, cfg, greedy_bits, out, lo, hi):
-    """Rows ``lo..hi-1`` of ``sad_from_hle_serial``."""
+def sad_from_hle_range(bits, cfg, greedy_bits, out, counts, lo, hi):
+    """Rows ``lo..hi-1`` of ``sad_from_hle_serial`` (``counts`` int32[25] scratch)."""
     for n in range(lo, hi):
-        sad_from_hle_row(bits[n], cfg, greedy_bits[n], out[n])
+        sad_from_hle_row(bits[n], cfg, greedy_bits[n], out[n], counts)
 
 
 @kernel
-def sad_from_hle_serial(bits, cfg, greedy_bits, out):
+def sad_from_hle_serial(bits, cfg, greedy_bits, out, counts):
     """``bits`` uint8[N, hle_dim] -> ``out`` float32[N, sad_dim (+ la)]; ``greedy_bits`` uint8[N, la] or
-    uint8[N, 0] (no greedy section / zeros)."""
-    sad_from_hle_range(bits, cfg, greedy_bits, out, 0, bits.shape[0])
+    uint8[N, 0] (no greedy section / zeros); ``counts`` int32[25] scratch."""
+    sad_from_hle_range(bits, cfg, greedy_bits, out, counts, 0, bits.shape[0])
 
 
 @batch_kernel
-def sad_from_hle_parallel(bits, cfg, greedy_bits, out):
-    """``sad_from_hle_serial`` with chunks of rows spread over threads."""
+def sad_from_hle_parallel(bits, cfg, greedy_bits, out, counts):
+    """``sad_from_hle_serial`` with chunks of rows spread over threads; ``counts`` int32[num_chunks(N), 25]
+    (one scratch row per chunk)."""
     N = bits.shape[0]
     n = num_chunks(N)
     for c in prange(n):
-        sad_from_hle_range(bits, cfg, greedy_bits, out, c * N // n, (c + 1) * N // n)
+        sad_from_hle_range(bits, cfg, greedy_bits, out, counts[c], c * N // n, (c + 1) * N // n)
 
 
 PARALLEL_MIN_ROWS = 512
@@ -172,7 +200,10 @@ def sad_from_hle(
     elif out.shape != (N, width) or out.dtype != np.float32:
         raise ValueError(f"sad_from_hle: out must be float32[{N}, {width}], got {out.dtype}{out.shape}")
     par = N >= PARALLEL_MIN_ROWS if parallel is None else parallel
-    (sad_from_hle_parallel if par else sad_from_hle_serial)(bits, cfg.kernel_args(), gb, out)
+    if par:
+        sad_from_hle_parallel(bits, cfg.kernel_args(), gb, out, np.zeros((num_chunks(N), NUM_CARD_IDS), np.int32))
+    else:
+        sad_from_hle_serial(bits, cfg.kernel_args(), gb, out, np.zeros(NUM_CARD_IDS, np.int32))
     return out
 
 

@@ -5,8 +5,9 @@ Measures, for one architecture Type and method:
 - the act loop (:class:`~lh_bench.harness.selfplay.SelfPlayActor`: encode every seat, batched network inference
   over all B*P rows, epsilon-greedy, engine step, packed storage into the episode builder): env steps/s;
 - pure network inference on the same batch (the same rows and recurrent state, tensors already built), the
-  same number of calls, alternating with the loop in 5 slices: the loop's *overhead* is
-  ``(t_loop - t_net) / t_net`` of the median per-step times;
+  same number of calls, alternating with the loop in slices of 8 steps: the loop's *overhead* is the median
+  over slices of ``t_loop / t_net - 1`` (a slice and the network slice beside it see the same machine noise),
+  printed with its quartiles;
 - learner updates/s (prioritized sample, decode of the packed observations, double-Q loss, backward, Adam);
 - replay memory for the paper's buffer sizes.
 
@@ -18,13 +19,15 @@ from __future__ import annotations
 import json
 import time
 
+SLICE = 8  # act-loop steps per timed slice
+
 
 def register_bench_train(bench_subparsers) -> None:
     p = bench_subparsers.add_parser("train", help="R2D2 act-loop steps/s, updates/s, harness overhead, replay bytes")
     p.add_argument("--type", type=int, default=1, choices=range(1, 6), metavar="1..5", help="architecture Type")
     p.add_argument("--method", default="iql", help="iql | vdn | sad (+op, +aux), default iql")
     p.add_argument("--games", type=int, default=128, help="games in the act loop (default 128)")
-    p.add_argument("--steps", type=int, default=64, help="timed act-loop steps (default 64)")
+    p.add_argument("--steps", type=int, default=320, help="timed act-loop steps (default 320)")
     p.add_argument("--updates", type=int, default=20, help="timed updates (default 20)")
     p.add_argument("--batch", type=int, default=32, help="sequences per update (default 32)")
     p.add_argument("--device", default="auto", help="auto | cpu | cuda")
@@ -37,7 +40,7 @@ def measure(
     type_: int = 1,
     method: str = "iql",
     games: int = 128,
-    steps: int = 64,
+    steps: int = 320,
     updates: int = 20,
     batch: int = 32,
     device: str = "auto",
@@ -78,9 +81,9 @@ def measure(
         legal = torch.from_numpy(actor.engine.legal_mask().reshape(bits.shape[0], -1)).to(agent.device).float()
         return x, legal, actor.ctx.hid.clone()
 
-    # loop and network alone alternate in `rounds` slices, so drifts of the machine's speed hit both alike;
-    # the per-step times are the medians over the slices
-    rounds = max(1, min(5, steps))
+    # loop and network alone alternate in slices of `SLICE` steps, so a burst of machine noise hits a loop slice
+    # and the network slice beside it alike; the overhead is the median over slices of their ratio
+    rounds = max(1, steps // SLICE)
     per = [steps // rounds + (1 if r < steps % rounds else 0) for r in range(rounds)]
     loop_t, net_t, env_steps = [], [], 0
     for k in per:
@@ -102,6 +105,8 @@ def measure(
         net_t.append((time.perf_counter() - t0) / k)
     t_loop = sum(t * k for t, k in zip(loop_t, per))
     loop_step, net_step = float(np.median(loop_t)), float(np.median(net_t))
+    ratio = np.asarray(loop_t) / np.asarray(net_t)
+    q1, q3 = (float(v) - 1.0 for v in np.percentile(ratio, [25, 75]))
 
     while not agent.ready():
         actor.run(8)
@@ -125,7 +130,8 @@ def measure(
         "env_steps_per_s": env_steps / t_loop,
         "loop_s_per_step": loop_step,
         "net_s_per_step": net_step,
-        "overhead_vs_net": (loop_step - net_step) / net_step,
+        "overhead_vs_net": float(np.median(ratio)) - 1.0,
+        "overhead_quartiles": [q1, q3],
         "rounds": rounds,
         "updates": updates,
         "batch_items": cfg.effective(game.players)["batch_size"] if item_seats > 1 else batch,
@@ -157,7 +163,8 @@ def run_bench_train(args) -> int:
     print(
         f"act loop: {res['games']} games ({res['rows']} rows): {res['env_steps_per_s']:,.0f} env steps/s, "
         f"{res['loop_s_per_step'] * 1e3:.1f} ms/step vs network alone {res['net_s_per_step'] * 1e3:.1f} ms "
-        f"-> overhead {100 * res['overhead_vs_net']:.1f}%"
+        f"-> overhead {100 * res['overhead_vs_net']:.1f}% (quartiles over {res['rounds']} slices "
+        f"{100 * res['overhead_quartiles'][0]:.1f}..{100 * res['overhead_quartiles'][1]:.1f}%)"
     )
     print(f"learner: {res['updates_per_s']:.2f} updates/s at {res['batch_items']} sequences per update")
     for name, r in res["replay"].items():

@@ -1,0 +1,30 @@
+"""Epsilon-greedy action selection for many rows in one Numba call.
+
+The caller draws the uniforms from its NumPy generator (``u = rng.random(N)``, ``noise = rng.random((N, A))``),
+so the random stream, and every action, is the one of the NumPy expression
+``np.where(u < eps, (noise * legal).argmax(1), greedy)``.
+"""
+
+from __future__ import annotations
+
+from lh_bench.suite.jit import kernel
+
+
+@kernel
+def epsilon_greedy(greedy, u, noise, legal, eps, out):
+    """``out[n]`` = ``argmax_a(noise[n, a] * legal[n, a])`` (first maximum) where ``u[n] < eps[n]``, else
+    ``greedy[n]``. ``greedy`` int64[N], ``u`` float64[N], ``noise`` float64[N, A], ``legal`` [N, A] of 0/1
+    (uint8 or float32), ``eps`` float64[N], ``out`` int64[N]."""
+    A = noise.shape[1]
+    for n in range(greedy.shape[0]):
+        if u[n] < eps[n]:
+            best = 0
+            bv = noise[n, 0] * legal[n, 0]
+            for a in range(1, A):
+                v = noise[n, a] * legal[n, a]
+                if v > bv:
+                    best = a
+                    bv = v
+            out[n] = best
+        else:
+            out[n] = greedy[n]
