@@ -22,7 +22,8 @@ Shapes (B games, P seats, D = hle_dim, A = num_actions, W = network input width,
 ``bits`` uint8[B, P, D]; ``packed`` uint8[B*P, ceil(D/8)]; ``scratch`` uint8[P, D] (serial) or
 uint8[num_chunks(B), P, D] (parallel: a row per chunk); ``legal`` uint8[B, P, A]; ``true_legal`` uint8[B, P, A]
 scratch for the true-colour masks under Other-Play; ``greedy_rows`` uint8[B*P, la] (or [B*P, 0] without SAD);
-``x`` float32[B*P, W]; ``legal_f`` float32[B*P, A]; ``counts`` int32[25] (serial) or int32[num_chunks(B), 25]
+``x`` float32[B*P, W] (its own-hand slots ``x[:, :hand_size * 25]`` are never written: zeros from the
+caller); ``legal_f`` float32[B*P, A]; ``counts`` int32[25] (serial) or int32[num_chunks(B), 25]
 scratch of the sad kernel; ``perms`` int8[B, P, 5], read only when ``use_perm``.
 """
 
@@ -42,7 +43,7 @@ from lh_bench.suite.other_play import (
     permute_hle_inplace,
     permute_masks_range,
 )
-from lh_bench.suite.packing import pack_row, sad_from_hle_row
+from lh_bench.suite.packing import pack_row, sad_from_hle_row_public
 from lh_bench.suite.rules import RUNNING, TRUNCATED
 
 
@@ -72,7 +73,7 @@ def observe_packed_range(
                 permute_hle_inplace(scratch[p], cfg, perms[g, p])
         for p in range(P):
             r = g * P + p
-            sad_from_hle_row(scratch[p], cfg, greedy_rows[r], x[r], counts)
+            sad_from_hle_row_public(scratch[p], cfg, greedy_rows[r], x[r], counts)  # own-hand slot: zeros
             pack_row(scratch[p], packed[r])
     _legal_range(s, cfg, perms, use_perm, true_legal, legal, lo, hi)
     A = legal.shape[2]

@@ -162,20 +162,38 @@ def is_legal(s, g, move, cfg):
 @kernel
 def legal_mask_game(s, g, cfg, mask):
     """Write the legal-action mask of game ``g`` into ``mask`` (uint8[P, A+1]): the seat on turn gets its legal
-    moves, every other seat (and every seat of a finished game) only the no-op."""
-    P, H = cfg[0], cfg[1]
+    moves, every other seat (and every seat of a finished game) only the no-op. Equal to asking
+    :func:`is_legal` for every move, with each hint target's hand read once."""
+    P, H, max_info = cfg[0], cfg[1], cfg[2]
     noop = 2 * H + 10 * (P - 1)
     for p in range(P):
+        m = mask[p]
         for a in range(noop + 1):
-            mask[p, a] = 0
-        mask[p, noop] = 1
+            m[a] = 0
+        m[noop] = 1
     if s.status[g] != RUNNING:
         return
     cur = s.cur[g]
-    mask[cur, noop] = 0
-    for a in range(noop):
-        if is_legal(s, g, a, cfg):
-            mask[cur, a] = 1
+    m = mask[cur]
+    m[noop] = 0
+    n = s.hand_len[g, cur]
+    can_discard = s.info[g] < max_info
+    for i in range(n):
+        m[i] = 1 if can_discard else 0  # discard slot i
+        m[H + i] = 1  # play slot i
+    if s.info[g] <= 0:
+        return
+    for o in range(1, P):
+        t = (cur + o) % P
+        colors = 0
+        ranks = 0
+        for i in range(s.hand_len[g, t]):
+            c = s.hand[g, t, i]
+            colors |= 1 << (c // 5)
+            ranks |= 1 << (c % 5)
+        for k in range(5):
+            m[2 * H + (o - 1) * 5 + k] = (colors >> k) & 1
+            m[2 * H + (P - 1) * 5 + (o - 1) * 5 + k] = (ranks >> k) & 1
 
 
 @kernel

@@ -90,14 +90,22 @@ def sad_from_hle_row(bits, cfg, greedy_bits, out, counts):
     """One row: ``bits`` uint8[hle_dim] (canonical encoding) -> ``out`` float32[sad_dim] or [sad_dim + la]
     (then the greedy section is copied from ``greedy_bits`` uint8[la]; zeros if ``greedy_bits`` is empty).
     ``counts`` int32[25] is scratch (the copies of each card id not yet seen in public)."""
+    own = cfg[1] * 25
+    o = out[:own]
+    for i in range(own):
+        o[i] = 0
+    sad_from_hle_row_public(bits, cfg, greedy_bits, out, counts)
+
+
+@kernel
+def sad_from_hle_row_public(bits, cfg, greedy_bits, out, counts):
+    """:func:`sad_from_hle_row` except the own-hand slot ``out[:hand_size * 25]``, left as it is: it is always
+    zero, so a caller whose rows persist between calls zeroes it once and saves 16% of the writes."""
     P, H, max_info, max_life = cfg[0], cfg[1], cfg[2], cfg[3]
     hboard, _, _, hknow, htotal = hle_offsets(cfg)
     sboard, sknow, stotal, _ = sad_offsets(cfg)
     own = H * 25
     # sub-views indexed from 0 let LLVM vectorise the copies (see suite/encode_hle.py)
-    o = out[:own]
-    for i in range(own):
-        o[i] = 0
     # after the own-hand slot the layout is the bits shifted by `own`, except the V0 beliefs (rewritten below)
     o = out[own : own + htotal]
     b = bits[:htotal]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_packing import random_actions
 
 from lh_bench.agents.epsilon_greedy import epsilon_greedy
 from lh_bench.agents.replay import EpisodeBuilder, ItemLayout, SequenceReplay
@@ -17,8 +18,6 @@ from lh_bench.suite import GameConfig, HanabiEngine, observe, packing
 from lh_bench.suite import other_play as op
 from lh_bench.suite.jit import num_chunks
 from lh_bench.suite.rules import RUNNING, TRUNCATED
-
-from test_packing import random_actions
 
 
 def _observe_buffers(cfg: GameConfig, B: int, sad: bool):
@@ -61,6 +60,7 @@ def test_observe_packed_equals_encode_legal_sad_pack(players, sad):
     perms = op.sample_perms(np.arange(B) + 3, P)
     rng = np.random.default_rng(players)
     steps = 0
+    kept = {0: _observe_buffers(cfg, B, sad), 1: _observe_buffers(cfg, B, sad)}  # reused every step
     while not eng.done.all() and steps < 120:
         gb = (rng.random((B * P, la)) < 0.1).astype(np.uint8) if sad else np.zeros((B * P, 0), np.uint8)
         for perm in (None, perms):
@@ -68,7 +68,7 @@ def test_observe_packed_equals_encode_legal_sad_pack(players, sad):
             want_legal = observe.legal_mask(eng, perm=perm)
             want_x = packing.sad_from_hle(want_bits, cfg, gb if sad else None)
             for parallel in (False, True):
-                buf = _observe_buffers(cfg, B, sad)
+                buf = kept[int(parallel)] if perm is None else _observe_buffers(cfg, B, sad)
                 _run_observe(eng, perm, gb, buf, parallel)
                 np.testing.assert_array_equal(buf["packed"], np.packbits(want_bits, axis=-1))
                 np.testing.assert_array_equal(buf["legal"], want_legal)
@@ -269,3 +269,29 @@ def test_episode_builder_begin_end_equals_reference(seats, rpg, packed_input):
         np.testing.assert_array_equal(b.buf[k], ref.buf[k])
     np.testing.assert_array_equal(b.pos, ref.pos)
     np.testing.assert_array_equal(b.active, ref.active)
+
+
+@pytest.mark.parametrize("players", [2, 3, 4, 5])
+def test_legal_masks_equal_is_legal_for_every_move(players):
+    """``legal_mask_game`` reads each hint target's hand once; it must agree with ``is_legal`` move by move."""
+    from lh_bench.suite.kernels import is_legal
+
+    cfg = GameConfig(players=players)
+    B = 16
+    eng = HanabiEngine(cfg, batch=B)
+    eng.reset(players)
+    rng = np.random.default_rng(players)
+    steps = 0
+    while not eng.done.all():
+        m = eng.legal_mask()
+        for g in range(B):
+            for p in range(players):
+                for a in range(cfg.num_actions):
+                    if eng.status[g] != RUNNING or p != eng.cur_player[g]:
+                        want = int(a == cfg.noop)
+                    else:
+                        want = 0 if a == cfg.noop else int(is_legal(eng.state, g, a, eng.cfg))
+                    assert m[g, p, a] == want, (g, p, a)
+        eng.step(random_actions(eng, rng))
+        steps += 1
+    assert steps > 40
