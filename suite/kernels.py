@@ -160,11 +160,37 @@ def is_legal(s, g, move, cfg):
 
 
 @kernel
+def legal_move_bits(s, g, cfg):
+    """uint64 bitmask of the legal move uids (bit ``uid``; at most 50 moves) of the seat on turn in running game
+    ``g``: the same set as ``kernels.is_legal``, built from the hand lengths, the tokens and each target hand's
+    colour and rank bitmasks."""
+    P, H, max_info = cfg[0], cfg[1], cfg[2]
+    cur = s.cur[g]
+    one = np.uint64(1)
+    slots = (one << np.uint64(s.hand_len[g, cur])) - one
+    m = slots << np.uint64(H)
+    if s.info[g] < max_info:
+        m |= slots
+    if s.info[g] > 0:
+        for off in range(1, P):
+            t = (cur + off) % P
+            cm = 0
+            rm = 0
+            for i in range(s.hand_len[g, t]):
+                card = s.hand[g, t, i]
+                cm |= 1 << (card // 5)
+                rm |= 1 << (card % 5)
+            m |= np.uint64(cm) << np.uint64(2 * H + (off - 1) * 5)
+            m |= np.uint64(rm) << np.uint64(2 * H + (P - 1) * 5 + (off - 1) * 5)
+    return m
+
+
+@kernel
 def legal_mask_game(s, g, cfg, mask):
     """Write the legal-action mask of game ``g`` into ``mask`` (uint8[P, A+1]): the seat on turn gets its legal
-    moves, every other seat (and every seat of a finished game) only the no-op. Equal to asking
-    :func:`is_legal` for every move, with each hint target's hand read once."""
-    P, H, max_info = cfg[0], cfg[1], cfg[2]
+    moves (:func:`legal_move_bits`, the set of :func:`is_legal`), every other seat (and every seat of a finished
+    game) only the no-op."""
+    P, H = cfg[0], cfg[1]
     noop = 2 * H + 10 * (P - 1)
     for p in range(P):
         m = mask[p]
@@ -173,27 +199,11 @@ def legal_mask_game(s, g, cfg, mask):
         m[noop] = 1
     if s.status[g] != RUNNING:
         return
-    cur = s.cur[g]
-    m = mask[cur]
+    m = mask[s.cur[g]]
     m[noop] = 0
-    n = s.hand_len[g, cur]
-    can_discard = s.info[g] < max_info
-    for i in range(n):
-        m[i] = 1 if can_discard else 0  # discard slot i
-        m[H + i] = 1  # play slot i
-    if s.info[g] <= 0:
-        return
-    for o in range(1, P):
-        t = (cur + o) % P
-        colors = 0
-        ranks = 0
-        for i in range(s.hand_len[g, t]):
-            c = s.hand[g, t, i]
-            colors |= 1 << (c // 5)
-            ranks |= 1 << (c % 5)
-        for k in range(5):
-            m[2 * H + (o - 1) * 5 + k] = (colors >> k) & 1
-            m[2 * H + (P - 1) * 5 + (o - 1) * 5 + k] = (ranks >> k) & 1
+    bits = legal_move_bits(s, g, cfg)
+    for a in range(noop):
+        m[a] = (bits >> np.uint64(a)) & np.uint64(1)
 
 
 @kernel

@@ -12,8 +12,10 @@ from numba import prange
 
 from .encode_hle import encode_hle_all_seats
 from .jit import batch_kernel, kernel, num_chunks
-from .kernels import apply_move_game, deal_game, shuffle_deck, splitmix64
+from .kernels import apply_move_game, deal_game, legal_move_bits, shuffle_deck, splitmix64
 from .rules import RUNNING
+
+__all__ = ["legal_move_bits", "random_legal_move", "random_play_parallel", "random_play_serial"]
 
 
 @kernel
@@ -23,32 +25,6 @@ def _popcount64(x):
     x = (x & np.uint64(0x3333333333333333)) + ((x >> np.uint64(2)) & np.uint64(0x3333333333333333))
     x = (x + (x >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
     return np.int64((x * np.uint64(0x0101010101010101)) >> np.uint64(56))
-
-
-@kernel
-def legal_move_bits(s, g, cfg):
-    """uint64 bitmask of the legal move uids (bit ``uid``; at most 50 moves) of the seat on turn in running game
-    ``g``: the same set as ``kernels.is_legal``, built from the hand lengths, the tokens and each target hand's
-    colour and rank bitmasks."""
-    P, H, max_info = cfg[0], cfg[1], cfg[2]
-    cur = s.cur[g]
-    one = np.uint64(1)
-    slots = (one << np.uint64(s.hand_len[g, cur])) - one
-    m = slots << np.uint64(H)
-    if s.info[g] < max_info:
-        m |= slots
-    if s.info[g] > 0:
-        for off in range(1, P):
-            t = (cur + off) % P
-            cm = 0
-            rm = 0
-            for i in range(s.hand_len[g, t]):
-                card = s.hand[g, t, i]
-                cm |= 1 << (card // 5)
-                rm |= 1 << (card % 5)
-            m |= np.uint64(cm) << np.uint64(2 * H + (off - 1) * 5)
-            m |= np.uint64(rm) << np.uint64(2 * H + (P - 1) * 5 + (off - 1) * 5)
-    return m
 
 
 @kernel
