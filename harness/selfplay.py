@@ -2,7 +2,8 @@
 
 One :class:`SelfPlayActor` runs B games of :class:`~lh_bench.suite.HanabiEngine` with every seat driven by the
 same agent (batched inference over all B*P rows, one recurrent state per row) or by a rule-based teacher, and
-writes each step in packed form into the agent's episode builder:
+writes each step in packed form into the agent's episode builder (the work around the network runs in the fused
+kernels of :mod:`lh_bench.harness.act_kernels`):
 
 - IQL: row (game, seat) is its own sequence (an item of 1 seat);
 - VDN: row = game, an item holds both seats, whose chosen-action Qs are summed in the loss;
