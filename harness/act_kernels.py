@@ -43,7 +43,7 @@ from lh_bench.suite.other_play import (
     permute_hle_inplace,
     permute_masks_range,
 )
-from lh_bench.suite.packing import pack_row, sad_from_hle_row_public
+from lh_bench.suite.packing import pack_row, sad_from_hle_row_keep_own
 from lh_bench.suite.rules import RUNNING, TRUNCATED
 
 
@@ -73,7 +73,7 @@ def observe_packed_range(
                 permute_hle_inplace(scratch[p], cfg, perms[g, p])
         for p in range(P):
             r = g * P + p
-            sad_from_hle_row_public(scratch[p], cfg, greedy_rows[r], x[r], counts)  # own-hand slot: zeros
+            sad_from_hle_row_keep_own(scratch[p], cfg, greedy_rows[r], x[r], counts)  # own-hand slot: zeros
             pack_row(scratch[p], packed[r])
     _legal_range(s, cfg, perms, use_perm, true_legal, legal, lo, hi)
     A = legal.shape[2]

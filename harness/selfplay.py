@@ -142,6 +142,7 @@ class SelfPlayActor:
         self._greedy_bits = np.zeros((self.B, self.P, la if self.cfg.sad else 0), np.uint8)
         self._greedy_next = np.zeros_like(self._greedy_bits)
         self._greedy_rows = self._greedy_bits.reshape(self.B * self.P, self._greedy_bits.shape[2])
+        self._greedy_rows_next = self._greedy_next.reshape(self.B * self.P, self._greedy_next.shape[2])
         self._aux = np.zeros((self.B, self.P, self.game.hand_size * 3), np.uint8)
         self._out = np.zeros((self.B, self.P), np.int64)
         self._greedy_true = np.zeros(self.B, np.int64)
@@ -150,7 +151,7 @@ class SelfPlayActor:
         self._done = np.zeros(self.B, np.bool_)
         self.perms = op.identity_perms(self.B, self.P) if self.other_play else None
         self._perm_arg = self.perms if self.other_play else np.zeros((0, self.P, 5), np.int8)
-        self._step_fields = self._fields()
+        self._step_fields, self._step_fields_next = self._fields(self._greedy_bits), self._fields(self._greedy_next)
         self.rngs = np.zeros((self.B, self.P, 1), np.uint64)
         self.live = np.ones(self.B, dtype=np.bool_)  # rows still playing (False once max_games is reached)
         seeds = self._take_seeds(self.B)
@@ -175,17 +176,19 @@ class SelfPlayActor:
         self._greedy_bits[which] = 0
 
     def _swap_greedy(self) -> None:
+        """The next greedy section becomes the current one (buffers and their views swap, nothing is copied)."""
         self._greedy_bits, self._greedy_next = self._greedy_next, self._greedy_bits
-        self._greedy_rows = self._greedy_bits.reshape(self.B * self.P, self._greedy_bits.shape[2])
-        self._step_fields = self._fields()
+        self._greedy_rows, self._greedy_rows_next = self._greedy_rows_next, self._greedy_rows
+        self._step_fields, self._step_fields_next = self._step_fields_next, self._step_fields
 
-    def _fields(self) -> dict[str, np.ndarray]:
-        """Views [rows, seats_per_item, ...] of the step buffers, the observation fields of the episode builder."""
+    def _fields(self, greedy: np.ndarray) -> dict[str, np.ndarray]:
+        """Views [rows, seats_per_item, ...] of the step buffers (with greedy section ``greedy``), the observation
+        fields of the episode builder."""
         r, s = self._rows, self.seats_per_item
         obs = self._packed if self.teacher is None else self._bits  # packed (network) or bits (teacher)
         f = {"obs": obs.reshape(r, s, obs.shape[-1]), "legal": self._legal.reshape(r, s, -1)}
         if self.cfg.sad:
-            f["greedy"] = self._greedy_bits.reshape(r, s, -1)
+            f["greedy"] = greedy.reshape(r, s, -1)
         if self.cfg.aux_weight > 0:
             f["aux"] = self._aux.reshape(r, s, -1)
         return f

@@ -94,11 +94,11 @@ def sad_from_hle_row(bits, cfg, greedy_bits, out, counts):
     o = out[:own]
     for i in range(own):
         o[i] = 0
-    sad_from_hle_row_public(bits, cfg, greedy_bits, out, counts)
+    sad_from_hle_row_keep_own(bits, cfg, greedy_bits, out, counts)
 
 
 @kernel
-def sad_from_hle_row_public(bits, cfg, greedy_bits, out, counts):
+def sad_from_hle_row_keep_own(bits, cfg, greedy_bits, out, counts):
     """:func:`sad_from_hle_row` except the own-hand slot ``out[:hand_size * 25]``, left as it is: it is always
     zero, so a caller whose rows persist between calls zeroes it once and saves 16% of the writes."""
     P, H, max_info, max_life = cfg[0], cfg[1], cfg[2], cfg[3]
