@@ -28,3 +28,16 @@ def epsilon_greedy(greedy, u, noise, legal, eps, out):
             out[n] = best
         else:
             out[n] = greedy[n]
+
+
+@kernel
+def zero_rows(hid, first):
+    """``hid[:, :, n, :] = 0`` for every row n with ``first[n]`` (``hid`` float32[S, L, N, H], ``first`` bool[N]):
+    the fresh recurrent state of rows whose game was just dealt."""
+    for s in range(hid.shape[0]):
+        for layer in range(hid.shape[1]):
+            for n in range(hid.shape[2]):
+                if first[n]:
+                    row = hid[s, layer, n]
+                    for h in range(row.shape[0]):
+                        row[h] = 0

@@ -36,7 +36,8 @@ from lh_bench.errors import LhBenchError
 from lh_bench.suite.pool import sha256_file
 from lh_bench.suite.rules import GameConfig
 
-from .epsilon_greedy import epsilon_greedy
+from .epsilon_greedy import zero_rows
+from .pcg64_stream import PCG64Words
 from .r2d2_config import R2D2Config
 from .r2d2_net import R2D2Net, greedy_from_q
 from .replay import EpisodeBuilder, ItemLayout, SequenceReplay, hle_bits_from_sad, rng_state, set_rng_state
@@ -64,6 +65,13 @@ class RowContext:
         self.eps = np.zeros(self.rows, dtype=np.float64)
         self.greedy = np.full(self.rows, net.out_dim - 1, dtype=np.int64)
         self._views: tuple | None = None  # (x, legal, x tensor, legal tensor) sharing the arrays' memory
+        self.u = np.zeros(0, dtype=np.float64)  # the last exploring step's per-row uniforms
+
+    def u_buffer(self, n: int) -> np.ndarray:
+        """``u`` as a float64[n] buffer kept between steps."""
+        if self.u.shape[0] != n:
+            self.u = np.empty(n, dtype=np.float64)
+        return self.u
 
     def tensors(self, x: np.ndarray, legal: np.ndarray, device) -> tuple[torch.Tensor, torch.Tensor]:
         """``x`` and ``legal`` as float32 tensors on ``device``. On the CPU, arrays that are already contiguous
@@ -113,6 +121,7 @@ class R2D2Agent:
         self.lr = self.config.lr
         self.optim = self._new_optim(self.lr)
         self.rng = np.random.default_rng([self.seed, 1])  # exploration (train-mode acting)
+        self._rng_words: PCG64Words | None = None  # its state words for the exploration kernel
         self.eps_list = np.asarray(self.config.explore_eps(), dtype=np.float64)
         self.mode = "train"
         self.num_updates = 0
@@ -184,11 +193,23 @@ class R2D2Agent:
 
         Rows with ``first`` start from the zero recurrent state (and draw a new epsilon when exploring). The
         greedy actions are left in ``ctx.greedy``."""
+        greedy = self.greedy_rows(x, legal, first, ctx, explore)
+        if not explore:
+            return greedy.copy()
+        return self.explore_actions(ctx, greedy, legal, np.empty(greedy.shape[0], dtype=np.int64))
+
+    def greedy_rows(self, x: np.ndarray, legal: np.ndarray, first: np.ndarray, ctx: RowContext, explore: bool):
+        """The first half of :meth:`act_rows`: the new recurrent state and epsilon of ``first`` rows, one network
+        step, the greedy actions int64[N] (also left in ``ctx.greedy``); with ``explore``, :meth:`explore_actions`
+        follows."""
         self._pin_threads()
         first = np.asarray(first, dtype=np.bool_)
         if first.any():
             f = np.flatnonzero(first)
-            ctx.hid.index_fill_(2, torch.from_numpy(f).to(self.device), 0.0)
+            if ctx.hid.device.type == "cpu" and not ctx.hid.requires_grad and ctx.hid.is_contiguous():
+                zero_rows(ctx.hid.numpy(), first)  # in place, as index_fill_ would (without torch's dispatch)
+            else:
+                ctx.hid.index_fill_(2, torch.from_numpy(f).to(self.device), 0.0)
             if explore:
                 ctx.eps[f] = self.eps_list[self.rng.integers(0, len(self.eps_list), size=f.shape[0])]
         xt, lt = ctx.tensors(x, legal, self.device)
@@ -199,13 +220,18 @@ class R2D2Agent:
             greedy, ctx.hid = self.online.act(xt, lt, ctx.hid)
         greedy = greedy.numpy() if greedy.device.type == "cpu" else greedy.cpu().numpy()
         ctx.greedy = greedy
-        if not explore:
-            return greedy.copy()
-        n, A = greedy.shape[0], legal.shape[1]
-        # one draw of n * (A + 1) uniforms: the same stream as random(n) then random((n, A))
-        r = self.rng.random(n * (A + 1))
-        out = np.empty(n, dtype=np.int64)
-        epsilon_greedy(greedy, r[:n], r[n:].reshape(n, A), np.ascontiguousarray(legal), ctx.eps, out)
+        return greedy
+
+    def explore_actions(self, ctx: RowContext, greedy: np.ndarray, legal: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Epsilon-greedy moves ``out`` int64[N] of the rows with greedy moves ``greedy`` int64[N] and legal masks
+        ``legal`` [N, A]: row n explores when ``u[n] < ctx.eps[n]`` and then takes the first argmax of
+        ``noise[n] * legal[n]``, ``u`` and ``noise`` being the draw ``rng.random(N * (A + 1))`` split as
+        [N] + [N, A]. The generator ends where that draw leaves it, but only the uniforms that are read are
+        computed (:mod:`lh_bench.agents.pcg64_stream`); the u's are left in ``ctx.u``."""
+        words = self._rng_words
+        if words is None or words.rng is not self.rng:  # the generator was replaced (reset, load)
+            words = self._rng_words = PCG64Words(self.rng)
+        words.draw(greedy, ctx.eps, np.ascontiguousarray(legal), ctx.u_buffer(greedy.shape[0]), out)
         return out
 
     # Policy protocol

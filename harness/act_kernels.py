@@ -12,7 +12,9 @@ the separate functions (tests/test_act_kernels.py compares them):
 - :func:`observe_bits_serial` / ``_parallel`` (rule-agent teachers): the full bits and the legal masks;
 - :func:`advance_serial` / ``_parallel``: validation, the seat on turn's greedy move and the next SAD greedy
   section from the state before the move, the engine step, rounded rewards with the
-  truncation penalty, ``done`` and the count of running games.
+  truncation penalty, ``done`` and the count of running games;
+- :func:`finish_games`: the final scores of the games that ended, new deals for them (seeds in game order,
+  up to ``max_games``) and the ``first`` flags of the next step.
 
 Exploration is :func:`lh_bench.agents.epsilon_greedy.epsilon_greedy` inside
 :meth:`~lh_bench.agents.r2d2_agent.R2D2Agent.act_rows`; packed storage is
@@ -35,7 +37,7 @@ from numba import prange
 from lh_bench.suite.encode_hle import encode_hle_all_seats, encode_hle_range
 from lh_bench.suite.encode_sad import encode_greedy_range
 from lh_bench.suite.jit import batch_kernel, kernel, num_chunks
-from lh_bench.suite.kernels import ERR_NONE, legal_mask_game, step_game, validate_actions
+from lh_bench.suite.kernels import ERR_NONE, legal_mask_game, reset_games, step_game, validate_actions
 from lh_bench.suite.other_play import (
     encode_greedy_perm_range,
     encode_hle_perm_range,
@@ -43,7 +45,7 @@ from lh_bench.suite.other_play import (
     permute_hle_inplace,
     permute_masks_range,
 )
-from lh_bench.suite.packing import pack_row, sad_from_hle_row_keep_own
+from lh_bench.suite.packing import pack_row, sad_from_hle_row_keep_own, sad_from_hle_row_shared_beliefs
 from lh_bench.suite.rules import RUNNING, TRUNCATED
 
 
@@ -73,7 +75,10 @@ def observe_packed_range(
                 permute_hle_inplace(scratch[p], cfg, perms[g, p])
         for p in range(P):
             r = g * P + p
-            sad_from_hle_row_keep_own(scratch[p], cfg, greedy_rows[r], x[r], counts)  # own-hand slot: zeros
+            if p == 0 or use_perm:  # own-hand slot: zeros from the caller
+                sad_from_hle_row_keep_own(scratch[p], cfg, greedy_rows[r], x[r], counts)
+            else:  # the beliefs are seat 0's (public knowledge, same colours)
+                sad_from_hle_row_shared_beliefs(scratch[p], cfg, greedy_rows[r], x[r], x[g * P], p)
             pack_row(scratch[p], packed[r])
     _legal_range(s, cfg, perms, use_perm, true_legal, legal, lo, hi)
     A = legal.shape[2]
@@ -230,3 +235,42 @@ def advance_parallel(
         lo, hi = c * B // n, (c + 1) * B // n
         advance_range(s, cfg, perms, use_perm, actions, greedy, want_sad, g_true, g_next, penalty, reward, lo, hi)
     return ERR_NONE, -1, -1, _finish(s, live, running, done)
+
+
+# ------------------------------------------------------------------------------------ games that ended
+@kernel
+def finish_games(s, cfg, done, live, first, again, seeds, final, greedy, next_seed, started, max_games):
+    """Bookkeeping after a step: for every game ``g`` with ``done[g]`` (in game order) its final score goes to
+    ``final`` float64[B] (0 for truncated games; the first ``n_done`` entries are written) and, while fewer than
+    ``max_games`` games have been started (``max_games < 0``: no limit), it is dealt again from seed
+    ``next_seed``, ``next_seed + 1``, ... (``seeds`` uint64[B] holds them, ``again`` bool[B] marks them, the
+    SAD greedy section ``greedy`` uint8[B, P, la] of those games is zeroed); past the limit the game leaves
+    ``live``. ``first`` bool[B] becomes ``again``. Returns ``(n_done, n_again, score_sum, next_seed,
+    started)``."""
+    B = s.status.shape[0]
+    n_done, n_again, total = 0, 0, 0
+    for g in range(B):
+        again[g] = False
+        first[g] = False
+        if not done[g]:
+            continue
+        sc = 0 if s.status[g] == TRUNCATED else np.int32(s.score[g])
+        final[n_done] = sc
+        total += sc
+        n_done += 1
+        if max_games < 0 or started < max_games:
+            seeds[g] = next_seed
+            next_seed += 1
+            started += 1
+            again[g] = True
+            first[g] = True
+            n_again += 1
+            for p in range(greedy.shape[1]):
+                row = greedy[g, p]
+                for i in range(row.shape[0]):
+                    row[i] = 0
+        else:
+            live[g] = False
+    if n_again > 0:
+        reset_games(s, seeds, again, cfg)
+    return n_done, n_again, total, next_seed, started

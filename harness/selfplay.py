@@ -49,7 +49,7 @@ from lh_bench.suite import other_play as op
 from lh_bench.suite.encode_sad import own_hand_trinary_parallel, own_hand_trinary_serial
 from lh_bench.suite.jit import num_chunks
 from lh_bench.suite.packing import NUM_CARD_IDS, packed_len, sad_from_hle
-from lh_bench.suite.rules import RUNNING, TRUNCATED
+from lh_bench.suite.rules import RUNNING
 
 EVAL_SEED0 = 1
 TEACHER_SEED_OFFSET = 1 << 39
@@ -145,6 +145,8 @@ class SelfPlayActor:
         self._greedy_rows_next = self._greedy_next.reshape(self.B * self.P, self._greedy_next.shape[2])
         self._aux = np.zeros((self.B, self.P, self.game.hand_size * 3), np.uint8)
         self._out = np.zeros((self.B, self.P), np.int64)
+        self._acts = np.zeros((self.B, self.P), np.int64)  # the network's exploring moves (seat colour spaces)
+        self._true_acts = np.zeros((self.B, self.P), np.int64)  # the same in true colours
         self._greedy_true = np.zeros(self.B, np.int64)
         self._running = np.zeros(self.B, np.bool_)
         self._reward = np.zeros(self.B, np.int16)
@@ -152,6 +154,9 @@ class SelfPlayActor:
         self.perms = op.identity_perms(self.B, self.P) if self.other_play else None
         self._perm_arg = self.perms if self.other_play else np.zeros((0, self.P, 5), np.int8)
         self._step_fields, self._step_fields_next = self._fields(self._greedy_bits), self._fields(self._greedy_next)
+        self._again = np.zeros(self.B, np.bool_)  # games dealt again after this step
+        self._seeds = np.zeros(self.B, np.uint64)  # their seeds
+        self._final = np.zeros(self.B, np.float64)  # final scores of the games that ended
         self.rngs = np.zeros((self.B, self.P, 1), np.uint64)
         self.live = np.ones(self.B, dtype=np.bool_)  # rows still playing (False once max_games is reached)
         seeds = self._take_seeds(self.B)
@@ -256,10 +261,18 @@ class SelfPlayActor:
                 actions = true_actions
             greedy_rows, greedy_perm = true_actions.reshape(B * P), False  # the teacher's moves, true colours
         else:
-            a = self.agent.act_rows(self._x, self._legal_f, np.repeat(self.first, P), self.ctx, self.explore)
-            actions = a.reshape(B, P)
-            true_actions = ob.to_true_actions(eng, actions, self.perms) if self.other_play else actions
-            greedy_rows, greedy_perm = self.ctx.greedy, self.other_play
+            ag, ctx = self.agent, self.ctx
+            greedy = ag.greedy_rows(self._x, self._legal_f, np.repeat(self.first, P), ctx, self.explore)
+            if self.explore:
+                actions = ag.explore_actions(ctx, greedy, self._legal_f, self._acts.reshape(B * P)).reshape(B, P)
+            else:
+                actions = greedy.reshape(B, P)
+            if self.other_play:  # chosen in each seat's colour space
+                op.actions_to_true(actions, self.perms, eng.cfg, self._true_acts)
+                true_actions = self._true_acts
+            else:
+                true_actions = actions
+            greedy_rows, greedy_perm = greedy, self.other_play
         eng._require_reset()
         fn = act_kernels.advance_parallel if eng.parallel else act_kernels.advance_serial
         code, _, _, n_run = fn(
@@ -288,26 +301,29 @@ class SelfPlayActor:
             pushed = self.agent.observe_end(actions.reshape(self._rows, self.seats_per_item), reward, done, per_game)
         if cfg.sad:
             self._swap_greedy()
-        self.first[:] = False
-        if done.any():
-            fin = eng.score[done].astype(np.float64)
-            fin[eng.status[done] == TRUNCATED] = 0.0
-            self.stats.episodes += int(done.sum())
-            self.stats.score_sum += float(fin.sum())
-            self.stats.recent = (self.stats.recent + fin.tolist())[-1000:]
-            again = done.copy()
-            if self.max_games is not None:
-                left = max(0, self.max_games - self.games_started)
-                idx = np.flatnonzero(done)
-                stop = idx[left:]
-                again[stop] = False
-                self.live[stop] = False
-            if again.any():
-                seeds = np.zeros(B, dtype=np.uint64)
-                seeds[again] = self._take_seeds(int(again.sum()))
-                eng.reset(seeds, where=again)
-                self._on_deal(seeds, again)
-                self.first[again] = True
+        n_done, n_again, total, self.next_seed, self.games_started = act_kernels.finish_games(
+            eng.state,
+            eng.cfg,
+            done,
+            self.live,
+            self.first,
+            self._again,
+            self._seeds,
+            self._final,
+            self._greedy_bits,
+            self.next_seed,
+            self.games_started,
+            -1 if self.max_games is None else int(self.max_games),
+        )
+        if n_done:
+            st = self.stats
+            st.episodes += n_done
+            st.score_sum += float(total)
+            st.recent.extend(self._final[:n_done].tolist())
+            if len(st.recent) > 1000:
+                del st.recent[:-1000]
+            if n_again and (self.other_play or self.teacher is not None):
+                self._on_deal(self._seeds, self._again)
         return pushed
 
 

@@ -86,6 +86,19 @@ def pack_row(src, dst):
 
 
 @kernel
+def _greedy_tail(out, stotal, greedy_bits):
+    """The SAD greedy section ``out[stotal:]`` (if the row has one): ``greedy_bits``, or zeros if it is empty."""
+    n = out.shape[0] - stotal
+    if n > 0:
+        if greedy_bits.shape[0] == n:
+            for i in range(n):
+                out[stotal + i] = greedy_bits[i]
+        else:
+            for i in range(n):
+                out[stotal + i] = 0
+
+
+@kernel
 def sad_from_hle_row(bits, cfg, greedy_bits, out, counts):
     """One row: ``bits`` uint8[hle_dim] (canonical encoding) -> ``out`` float32[sad_dim] or [sad_dim + la]
     (then the greedy section is copied from ``greedy_bits`` uint8[la]; zeros if ``greedy_bits`` is empty).
@@ -143,14 +156,31 @@ def sad_from_hle_row_keep_own(bits, cfg, greedy_bits, out, counts):
         else:
             for i in range(nid):
                 o[i] = 0
-    n = out.shape[0] - stotal
-    if n > 0:
-        if greedy_bits.shape[0] == n:
-            for i in range(n):
-                out[stotal + i] = greedy_bits[i]
-        else:
-            for i in range(n):
-                out[stotal + i] = 0
+    _greedy_tail(out, stotal, greedy_bits)
+
+
+@kernel
+def sad_from_hle_row_shared_beliefs(bits, cfg, greedy_bits, out, seat0_out, seat):
+    """:func:`sad_from_hle_row_keep_own` of seat ``seat`` of a game whose seat 0 row ``seat0_out`` is done:
+    the V0 beliefs are copied from it instead of recomputed. Card knowledge and the public counts are the
+    same for every observer (the encoder copies seat 0's blocks in each seat's relative order), so the belief
+    of relative hand ``i`` here is seat 0's belief of hand ``(seat + i) % P``, the same float32 values. Not
+    for Other-Play rows (each seat's colour space differs)."""
+    P, H = cfg[0], cfg[1]
+    _, _, _, hknow, htotal = hle_offsets(cfg)
+    _, sknow, stotal, _ = sad_offsets(cfg)
+    own = H * 25
+    o = out[own : own + htotal]
+    b = bits[:htotal]
+    for i in range(htotal):  # one vectorised copy; the plausibility bits are overwritten by the beliefs below
+        o[i] = b[i]
+    for k in range(P * H):
+        src = (((seat + k // H) % P) * H + k % H) * 35
+        d = out[sknow + k * 35 : sknow + k * 35 + 25]
+        f = seat0_out[sknow + src : sknow + src + 25]
+        for i in range(25):
+            d[i] = f[i]
+    _greedy_tail(out, stotal, greedy_bits)
 
 
 @kernel

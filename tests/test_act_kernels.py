@@ -295,3 +295,68 @@ def test_legal_masks_equal_is_legal_for_every_move(players):
         eng.step(random_actions(eng, rng))
         steps += 1
     assert steps > 40
+
+
+@pytest.mark.parametrize("max_games", [None, 30])
+def test_finish_games_equals_stats_and_resets_in_game_order(max_games):
+    """finish_games: final scores (0 when truncated), seeds handed out in game order up to max_games, live,
+    first and the zeroed SAD sections, and the new deals equal engine.reset on the same seeds."""
+    cfg = GameConfig(players=2, max_moves=30)
+    B, la = 16, cfg.last_action_dim
+    eng, twin = HanabiEngine(cfg, batch=B), HanabiEngine(cfg, batch=B)
+    for e in (eng, twin):
+        e.reset(np.arange(B, dtype=np.uint64) + 5)
+    rng = np.random.default_rng(0)
+    live, first = np.ones(B, np.bool_), np.zeros(B, np.bool_)
+    again, seeds, final = np.zeros(B, np.bool_), np.zeros(B, np.uint64), np.zeros(B, np.float64)
+    greedy = np.ones((B, 2, la), np.uint8)
+    next_seed, started, ended = 1000, B, 0
+    for _ in range(200):
+        a = random_actions(eng, rng)
+        eng.step(a)
+        twin.step(a)
+        done = (eng.status != RUNNING) & live
+        want_final = np.where(eng.status[done] == TRUNCATED, 0, eng.score[done]).astype(np.float64)
+        idx = np.flatnonzero(done)
+        left = len(idx) if max_games is None else max(0, min(len(idx), max_games - started))
+        want_again = np.zeros(B, np.bool_)
+        want_again[idx[:left]] = True
+        want_seeds = np.arange(next_seed, next_seed + left, dtype=np.uint64)
+        want_live = live.copy()
+        want_live[idx[left:]] = False
+        greedy[:] = 1
+        n_done, n_again, total, next_seed2, started2 = ak.finish_games(
+            eng.state, eng.cfg, done, live, first, again, seeds, final, greedy, next_seed,
+            started, -1 if max_games is None else max_games,
+        )  # fmt: skip
+        assert (n_done, n_again, total) == (len(idx), left, int(want_final.sum()))
+        np.testing.assert_array_equal(final[:n_done], want_final)
+        np.testing.assert_array_equal(again, want_again)
+        np.testing.assert_array_equal(first, want_again)
+        np.testing.assert_array_equal(seeds[want_again], want_seeds)
+        np.testing.assert_array_equal(live, want_live)
+        assert (greedy[want_again] == 0).all() and (greedy[~want_again] == 1).all()
+        assert (next_seed2, started2) == (next_seed + left, started + left)
+        if left:
+            s = np.zeros(B, np.uint64)
+            s[want_again] = want_seeds
+            twin.reset(s, where=want_again)
+        for name in eng.state._fields:
+            np.testing.assert_array_equal(getattr(eng.state, name), getattr(twin.state, name), err_msg=name)
+        next_seed, started, ended = next_seed2, started2, ended + n_done
+        if not live.any():
+            break
+    assert ended > B  # games ended and were dealt again (and, with max_games, some left the batch)
+
+
+def test_zero_rows_equals_index_fill():
+    import torch
+
+    from lh_bench.agents.epsilon_greedy import zero_rows
+
+    hid = torch.randn(2, 3, 10, 8)
+    first = np.zeros(10, np.bool_)
+    first[[0, 4, 9]] = True
+    want = hid.clone().index_fill_(2, torch.from_numpy(np.flatnonzero(first)), 0.0)
+    zero_rows(hid.numpy(), first)
+    assert torch.equal(hid, want)
