@@ -106,6 +106,7 @@ class R2D2Agent:
         self.config = config or R2D2Config()
         self.game = game or GameConfig()
         self.device = resolve_device(device)
+        self._on_cpu = self.device.type == "cpu"
         self.seed = int(seed)
         self._pin_threads()
         self.in_dim = self.game.sad_dim + (self.game.last_action_dim if self.config.sad else 0)
@@ -206,7 +207,7 @@ class R2D2Agent:
         first = np.asarray(first, dtype=np.bool_)
         if first.any():
             f = np.flatnonzero(first)
-            if ctx.hid.device.type == "cpu" and not ctx.hid.requires_grad and ctx.hid.is_contiguous():
+            if self._on_cpu and not ctx.hid.requires_grad:
                 zero_rows(ctx.hid.numpy(), first)  # in place, as index_fill_ would (without torch's dispatch)
             else:
                 ctx.hid.index_fill_(2, torch.from_numpy(f).to(self.device), 0.0)
@@ -218,7 +219,7 @@ class R2D2Agent:
                 greedy, ctx.hid = self.online.act(xt, lt, ctx.hid)
         else:  # the caller turned autograd off around many steps (SelfPlayActor.run)
             greedy, ctx.hid = self.online.act(xt, lt, ctx.hid)
-        greedy = greedy.numpy() if greedy.device.type == "cpu" else greedy.cpu().numpy()
+        greedy = greedy.numpy() if self._on_cpu else greedy.cpu().numpy()
         ctx.greedy = greedy
         return greedy
 

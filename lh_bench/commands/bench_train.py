@@ -31,7 +31,12 @@ def register_bench_train(bench_subparsers) -> None:
     p.add_argument("--updates", type=int, default=20, help="timed updates (default 20)")
     p.add_argument("--batch", type=int, default=32, help="sequences per update (default 32)")
     p.add_argument("--device", default="auto", help="auto | cpu | cuda")
-    p.add_argument("--threads", type=int, default=0, help="torch threads (default: torch's choice)")
+    p.add_argument(
+        "--threads",
+        type=int,
+        default=None,
+        help="torch threads (default: the CPU presets' value, 1, as pool training runs; 0: torch's choice)",
+    )
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run_bench_train)
 
@@ -44,7 +49,7 @@ def measure(
     updates: int = 20,
     batch: int = 32,
     device: str = "auto",
-    threads: int = 0,
+    threads: int | None = None,
 ) -> dict:
     import numpy as np
     import torch
@@ -63,7 +68,7 @@ def measure(
         batch_size=batch,
         replay_capacity=max(4 * batch, 1024),
         burn_in=max(2 * batch, 64),
-        torch_threads=threads,
+        **({} if threads is None else {"torch_threads": threads}),
     )
     agent = R2D2Agent(cfg, device=device, seed=0)
     actor = SelfPlayActor(agent, games, seed_base=1 << 40)
