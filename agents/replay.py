@@ -136,6 +136,43 @@ def _copy_items(src, rows, dst, slots):
             b[j] = a[j]
 
 
+_FLAT_FIELDS = ("obs", "legal", "action", "reward", "greedy", "aux")  # the order of flat_fields()
+
+
+def flat_fields(data: dict[str, np.ndarray]) -> tuple[np.ndarray, ...]:
+    """Views [N, bytes per item] of a layout's field arrays in the order of ``_FLAT_FIELDS``; a field that is not
+    stored is an empty uint8[N, 0]."""
+    n = data["obs"].shape[0]
+    empty = np.zeros((n, 0), np.uint8)
+    return tuple(data[k].reshape(n, -1) if k in data else empty for k in _FLAT_FIELDS)
+
+
+@njit(cache=True, _nrt=False, nogil=True)
+def _push_rows(s0, s1, s2, s3, s4, s5, d0, d1, d2, d3, d4, d5, rows, n, start, lens, seq_len, tree, leaf0, prio):
+    """``add_rows`` of ``rows[:n]`` in one call: item i = ``src[rows[i]]`` of every field (``s*``, ``d*`` the
+    :func:`flat_fields` of the source and of the replay) goes to slot ``(start + i) % N`` with length
+    ``lens[rows[i]]`` and priority ``prio``; the sum tree's leaves and ancestors are updated as ``_tree_set``."""
+    N = d0.shape[0]
+    for i in range(n):
+        r = rows[i]
+        slot = (start + i) % N
+        for src, dst in ((s0, d0), (s1, d1), (s4, d4), (s5, d5)):
+            a, b = src[r], dst[slot]
+            for j in range(a.shape[0]):
+                b[j] = a[j]
+        for src, dst in ((s2, d2), (s3, d3)):  # int8 fields
+            a, b = src[r], dst[slot]
+            for j in range(a.shape[0]):
+                b[j] = a[j]
+        seq_len[slot] = lens[r]
+        k = leaf0 + slot
+        tree[k] = prio
+        k //= 2
+        while k >= 1:
+            tree[k] = tree[2 * k] + tree[2 * k + 1]
+            k //= 2
+
+
 # ---------------------------------------------------------------------------------------------- replay
 class SequenceReplay:
     """Prioritized replay of ``capacity`` items of one :class:`ItemLayout` (see the module docstring)."""
@@ -153,6 +190,7 @@ class SequenceReplay:
         self.added = 0  # items ever added
         self.max_priority = 1.0
         self.rng = np.random.default_rng(seed)
+        self._flat = flat_fields(self.data)
 
     def __len__(self) -> int:
         return self.size
@@ -199,6 +237,15 @@ class SequenceReplay:
         self.size = min(self.capacity, self.size + k)
         self.added += k
         return slots
+
+    def push_rows(self, src_flat: tuple[np.ndarray, ...], rows: np.ndarray, n: int, lens: np.ndarray) -> None:
+        """:meth:`add_rows` for an episode builder: items ``rows[:n]`` of ``src_flat`` (its :func:`flat_fields`,
+        same layout), lengths ``lens[rows]`` (int64 positions), in one kernel; ``n`` <= capacity."""
+        _push_rows(*src_flat, *self._flat, rows, n, self.pos, lens, self.seq_len, self.tree, self.leaf0,
+                   float(self.max_priority**self.alpha))  # fmt: skip
+        self.pos = int((self.pos + n) % self.capacity)
+        self.size = min(self.capacity, self.size + n)
+        self.added += n
 
     def sample(self, batch: int) -> tuple[np.ndarray, np.ndarray]:
         """(slots int64[batch], importance weights float32[batch]) by stratified prioritized sampling."""
@@ -390,6 +437,7 @@ class EpisodeBuilder:
         T, S = layout.seq_len, layout.seats
         self._none = np.zeros((self.rows, T, S, 0), np.uint8)  # stands in for a field that is not stored
         self._none_src = np.zeros((self.rows, S, 0), np.uint8)
+        self._flat = flat_fields(self.buf)
 
     def begin(self, step: dict[str, np.ndarray], first: np.ndarray, rows_per_game: int = 1) -> None:
         """First half of :meth:`add`: the observation fields (``obs``, ``legal``, optional ``greedy``, ``aux``)
@@ -429,8 +477,11 @@ class EpisodeBuilder:
         )
         if n == 0:
             return 0
-        end = self._ended[:n].copy()
-        replay.add_rows(b, end, self.pos[end].astype(np.int16))
+        if n <= replay.capacity and (replay.layout is self.layout or replay.layout == self.layout):
+            replay.push_rows(self._flat, self._ended, n, self.pos)
+        else:
+            end = self._ended[:n].copy()
+            replay.add_rows(b, end, self.pos[end].astype(np.int16))
         self.finished += n
         return n
 
