@@ -173,8 +173,3 @@ class PCG64Words:
         explore_actions(w, False, greedy, eps, legal, u, out)
         state["state"]["state"] = (int(w[0]) << 64) | int(w[1])
         self.rng.bit_generator.state = state
-
-
-def draw_explore_actions(rng: np.random.Generator, greedy, eps, legal, u, out) -> None:
-    """One-off :meth:`PCG64Words.draw` (callers that draw every step keep a :class:`PCG64Words`)."""
-    PCG64Words(rng).draw(greedy, eps, legal, u, out)

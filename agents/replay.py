@@ -93,16 +93,22 @@ def replay_bytes(
 
 
 # ---------------------------------------------------------------------------------------------- sum tree
+@njit(cache=True, _nrt=False)
+def _tree_set_leaf(tree, leaf0, idx, value):
+    """Set leaf ``idx`` to ``value`` and recompute its ancestors."""
+    i = leaf0 + idx
+    tree[i] = value
+    i //= 2
+    while i >= 1:
+        tree[i] = tree[2 * i] + tree[2 * i + 1]
+        i //= 2
+
+
 @njit(cache=True)
 def _tree_set(tree, leaf0, idx, values):
     """Set leaves ``idx`` (int64[K]) to ``values`` (float64[K]) and recompute their ancestors."""
     for k in range(idx.shape[0]):
-        i = leaf0 + idx[k]
-        tree[i] = values[k]
-        i //= 2
-        while i >= 1:
-            tree[i] = tree[2 * i] + tree[2 * i + 1]
-            i //= 2
+        _tree_set_leaf(tree, leaf0, idx[k], values[k])
 
 
 @njit(cache=True)
@@ -124,24 +130,12 @@ def _tree_find(tree, leaf0, size, u, out):
         out[k] = j
 
 
-@njit(cache=True, _nrt=False)
-def _copy_items(src, rows, dst, slots):
-    """``dst[slots[i]] = src[rows[i]]`` for every i: ``src`` [R, M], ``dst`` [N, M] of one dtype (a field of
-    the layout flattened per item)."""
-    M = src.shape[1]
-    for i in range(rows.shape[0]):
-        a = src[rows[i]]
-        b = dst[slots[i]]
-        for j in range(M):
-            b[j] = a[j]
-
-
 _FLAT_FIELDS = ("obs", "legal", "action", "reward", "greedy", "aux")  # the order of flat_fields()
 
 
 def flat_fields(data: dict[str, np.ndarray]) -> tuple[np.ndarray, ...]:
     """Views [N, bytes per item] of a layout's field arrays in the order of ``_FLAT_FIELDS``; a field that is not
-    stored is an empty uint8[N, 0]."""
+    in ``data`` is an empty uint8[N, 0]."""
     n = data["obs"].shape[0]
     empty = np.zeros((n, 0), np.uint8)
     return tuple(data[k].reshape(n, -1) if k in data else empty for k in _FLAT_FIELDS)
@@ -151,7 +145,7 @@ def flat_fields(data: dict[str, np.ndarray]) -> tuple[np.ndarray, ...]:
 def _push_rows(s0, s1, s2, s3, s4, s5, d0, d1, d2, d3, d4, d5, rows, n, start, lens, seq_len, tree, leaf0, prio):
     """``add_rows`` of ``rows[:n]`` in one call: item i = ``src[rows[i]]`` of every field (``s*``, ``d*`` the
     :func:`flat_fields` of the source and of the replay) goes to slot ``(start + i) % N`` with length
-    ``lens[rows[i]]`` and priority ``prio``; the sum tree's leaves and ancestors are updated as ``_tree_set``."""
+    ``lens[rows[i]]`` and priority ``prio`` (its sum-tree leaf and ancestors updated)."""
     N = d0.shape[0]
     for i in range(n):
         r = rows[i]
@@ -165,12 +159,7 @@ def _push_rows(s0, s1, s2, s3, s4, s5, d0, d1, d2, d3, d4, d5, rows, n, start, l
             for j in range(a.shape[0]):
                 b[j] = a[j]
         seq_len[slot] = lens[r]
-        k = leaf0 + slot
-        tree[k] = prio
-        k //= 2
-        while k >= 1:
-            tree[k] = tree[2 * k] + tree[2 * k + 1]
-            k //= 2
+        _tree_set_leaf(tree, leaf0, slot, prio)
 
 
 # ---------------------------------------------------------------------------------------------- replay
@@ -221,26 +210,23 @@ class SequenceReplay:
 
     def add_rows(self, src: dict[str, np.ndarray], rows: np.ndarray, seq_len: np.ndarray) -> np.ndarray:
         """``add({k: v[rows] for k, v in src.items()}, seq_len)`` without the intermediate copies: items
-        ``rows`` (int64[K]) of ``src`` (fields [R, ...] as in the layout, e.g. an episode builder's buffers)."""
+        ``rows`` (distinct int64[K]) of ``src`` (fields [R, ...] as in the layout, e.g. an episode builder's
+        buffers); returns their slots."""
         k = int(rows.shape[0])
         if k == 0:
             return np.zeros(0, dtype=np.int64)
         if k > self.capacity:
             return self.add({n: a[rows] for n, a in src.items()}, seq_len)
         slots = (self.pos + np.arange(k)) % self.capacity
-        for name, arr in self.data.items():
-            _copy_items(src[name].reshape(src[name].shape[0], -1), rows, arr.reshape(self.capacity, -1), slots)
-        self.seq_len[slots] = seq_len
-        prio = np.full(k, self.max_priority**self.alpha, dtype=np.float64)
-        _tree_set(self.tree, self.leaf0, slots, prio)
-        self.pos = int((self.pos + k) % self.capacity)
-        self.size = min(self.capacity, self.size + k)
-        self.added += k
+        lens = np.zeros(src["obs"].shape[0], dtype=np.int64)
+        lens[rows] = seq_len
+        self.push_rows(flat_fields({n: src[n] for n in self.data}), np.asarray(rows, dtype=np.int64), k, lens)
         return slots
 
     def push_rows(self, src_flat: tuple[np.ndarray, ...], rows: np.ndarray, n: int, lens: np.ndarray) -> None:
-        """:meth:`add_rows` for an episode builder: items ``rows[:n]`` of ``src_flat`` (its :func:`flat_fields`,
-        same layout), lengths ``lens[rows]`` (int64 positions), in one kernel; ``n`` <= capacity."""
+        """:meth:`add_rows` in one kernel, for a caller that keeps its :func:`flat_fields` (the episode builder):
+        items ``rows[:n]`` of ``src_flat`` (same fields as this replay), lengths ``lens[rows]`` (int64 per source
+        row); ``n`` <= capacity."""
         _push_rows(*src_flat, *self._flat, rows, n, self.pos, lens, self.seq_len, self.tree, self.leaf0,
                    float(self.max_priority**self.alpha))  # fmt: skip
         self.pos = int((self.pos + n) % self.capacity)
@@ -481,7 +467,7 @@ class EpisodeBuilder:
             replay.push_rows(self._flat, self._ended, n, self.pos)
         else:
             end = self._ended[:n].copy()
-            replay.add_rows(b, end, self.pos[end].astype(np.int16))
+            replay.add_rows(b, end, self.pos[end])
         self.finished += n
         return n
 

@@ -16,9 +16,9 @@ the separate functions (tests/test_act_kernels.py compares them):
 - :func:`finish_games`: the final scores of the games that ended, new deals for them (seeds in game order,
   up to ``max_games``) and the ``first`` flags of the next step.
 
-Exploration is :func:`lh_bench.agents.epsilon_greedy.epsilon_greedy` inside
-:meth:`~lh_bench.agents.r2d2_agent.R2D2Agent.act_rows`; packed storage is
-:meth:`~lh_bench.agents.replay.EpisodeBuilder.begin`/``end``.
+Exploration is :meth:`~lh_bench.agents.r2d2_agent.R2D2Agent.explore_actions` (the epsilon-greedy rule of
+:func:`lh_bench.agents.epsilon_greedy.epsilon_greedy` on only the uniforms it reads,
+:mod:`lh_bench.agents.pcg64_stream`); packed storage is :meth:`~lh_bench.agents.replay.EpisodeBuilder.begin`/``end``.
 
 Shapes (B games, P seats, D = hle_dim, A = num_actions, W = network input width, la = last_action_dim):
 ``bits`` uint8[B, P, D]; ``packed`` uint8[B*P, ceil(D/8)]; ``scratch`` uint8[P, D] (serial) or

@@ -174,11 +174,12 @@ class SelfPlayActor:
         return s
 
     def _on_deal(self, seeds: np.ndarray, which: np.ndarray) -> None:
+        """Per-deal state of the games ``which``: Other-Play permutations, teacher seat RNGs (their SAD greedy
+        sections start at zero: allocated so, and zeroed by ``finish_games`` when a game is dealt again)."""
         if self.other_play:
             op.sample_perms(seeds, self.P, out=self.perms, which=which)
         if self.teacher is not None:
             _seat_rngs(seeds, which, self.P, self.rngs)
-        self._greedy_bits[which] = 0
 
     def _swap_greedy(self) -> None:
         """The next greedy section becomes the current one (buffers and their views swap, nothing is copied)."""

@@ -363,9 +363,10 @@ def test_zero_rows_equals_index_fill():
 
 
 @pytest.mark.parametrize("sad,aux", [(False, False), (True, True)])
-def test_push_rows_equals_add_rows_across_the_ring_end(sad, aux):
-    """SequenceReplay.push_rows (the episode builder's one-kernel push) leaves data, lengths, sum tree and
-    counters exactly as add_rows does, also when the slots wrap around the end of the ring."""
+def test_push_rows_and_add_rows_equal_add_across_the_ring_end(sad, aux):
+    """SequenceReplay.push_rows (the episode builder's one-kernel push) and add_rows leave data, lengths, sum
+    tree and counters exactly as the plain NumPy add of the same items, also when the slots wrap around the end
+    of the ring."""
     from lh_bench.agents.replay import flat_fields
 
     lay = ItemLayout(seq_len=6, seats=2, sad=sad, aux=aux, game=GameConfig(players=2))
@@ -374,14 +375,17 @@ def test_push_rows_equals_add_rows_across_the_ring_end(sad, aux):
     for v in src.values():
         v[...] = rng.integers(-100, 100, v.shape).astype(v.dtype)
     pos = rng.integers(1, 7, 10).astype(np.int64)
-    a, b = SequenceReplay(lay, 7, seed=1), SequenceReplay(lay, 7, seed=1)
+    ref, a, b = (SequenceReplay(lay, 7, seed=1) for _ in range(3))
     for step, rows in enumerate([[3, 0, 9], [1, 2, 4, 5], [8, 6, 7, 0, 2]]):  # 3 + 4 + 5 > 7: wraps twice
         rows = np.asarray(rows, np.int64)
-        a.add_rows(src, rows, pos[rows].astype(np.int16))
+        want = ref.add({k: v[rows] for k, v in src.items()}, pos[rows].astype(np.int16))
+        np.testing.assert_array_equal(a.add_rows(src, rows, pos[rows].astype(np.int16)), want)
         b.push_rows(flat_fields(src), np.concatenate([rows, [99, 99]]), len(rows), pos)  # rows past n ignored
-        a.max_priority = b.max_priority = 1.5 + step  # new items get the running maximum priority
-        for k in a.data:
-            np.testing.assert_array_equal(a.data[k], b.data[k], err_msg=k)
-        np.testing.assert_array_equal(a.seq_len, b.seq_len)
-        np.testing.assert_array_equal(a.tree, b.tree)
-        assert (a.pos, a.size, a.added) == (b.pos, b.size, b.added)
+        for r in (ref, a, b):
+            r.max_priority = 1.5 + step  # new items get the running maximum priority
+        for got in (a, b):
+            for k in ref.data:
+                np.testing.assert_array_equal(got.data[k], ref.data[k], err_msg=k)
+            np.testing.assert_array_equal(got.seq_len, ref.seq_len)
+            np.testing.assert_array_equal(got.tree, ref.tree)
+            assert (got.pos, got.size, got.added) == (ref.pos, ref.size, ref.added)

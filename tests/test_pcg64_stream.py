@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from lh_bench.agents.epsilon_greedy import epsilon_greedy
-from lh_bench.agents.pcg64_stream import PCG64Words, draw_explore_actions
+from lh_bench.agents.pcg64_stream import PCG64Words
 
 
 def _case(trial: int, N: int, A: int = 21):
@@ -58,12 +58,12 @@ def test_explore_actions_equal_numpy_draw_and_leave_the_same_state(native):
     assert checked_explore > 100  # exploring rows (the noise path) were exercised, not just greedy copies
 
 
-def test_uint8_legal_masks_and_one_off_helper():
+def test_uint8_legal_masks():
     greedy, eps, legal = _case(5, 64)
     a, b = np.random.default_rng(3), np.random.default_rng(3)
     want, _ = _reference(a, greedy, eps, legal.astype(np.uint8))
     out = np.empty(64, np.int64)
-    draw_explore_actions(b, greedy, eps, legal.astype(np.uint8), np.empty(64), out)
+    PCG64Words(b).draw(greedy, eps, legal.astype(np.uint8), np.empty(64), out)
     np.testing.assert_array_equal(out, want)
     assert a.random() == b.random()
 
