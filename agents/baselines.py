@@ -1,4 +1,4 @@
-"""The paper's lifelong-learning baselines as learners of ``lh-bench run`` (original-code.md sections 3, 7, 8).
+"""The paper's lifelong-learning baselines as learners of ``lh-bench run`` (docs/paper-protocol.md#the-baselines).
 
 Load one with ``lh-bench run TASK.yaml --agent lh_bench.agents.baselines:ER`` (names in :data:`BASELINES`):
 
@@ -21,8 +21,8 @@ batch_size=64)``) and load ``--agent my_file.py:MyER``, or pass :class:`~.cl_con
 arguments (``RunSettings.learner_kwargs``).
 
 **The learner's start.** The harness passes the task's learner as ``initial`` (``{"id", "weights",
-"sha256"}``). A weights file (sha256-checked) or a pool id of a *learned* agent
-(``load_pool().make_policy(id)``) gives the starting network (architecture and weights; the SAD input flag is
+"sha256", "source"}``; the harness fills ``weights`` with the pool's file when the task's learner is a learned pool
+agent). A weights file (sha256-checked) gives the starting network (architecture and weights; the SAD input flag is
 kept, the learner is then trained with IQL, no Other-Play, no AUX, as in the paper). Otherwise (a rule-based
 or unknown id, or none) the learner starts from a **fresh** R2D2 network (``CLConfig.fresh_type`` /
 ``fresh_hidden``; a small one for the CPU budgets). :attr:`CLLearner.init_info` says which and why; the harness
@@ -40,9 +40,9 @@ final lr), target sync every 5 updates, plain R2D2 updates (no replay of memorie
 
 Deviations from the paper's code, on purpose: ER refreshes a memory's priorities from the TD errors of the joint
 forward pass (the code runs a second forward pass on the memory batch); A-GEM updates each memory's priorities
-from the reference pass (the code's third-task mix-up, quirk 8.6, is not replicated); EWC's Fisher is taken
+from the reference pass (the code's third-task mix-up, quirk Q6, is not replicated); EWC's Fisher is taken
 from fresh minibatches of the task replay at ``end_task`` rather than from the task's last training minibatch;
-online EWC keeps the code's penalty scale (gamma x number of finished tasks, quirk 8.5) unless
+online EWC keeps the code's penalty scale (gamma x number of finished tasks, quirk Q5) unless
 ``ewc_paper_online=False``; dropout exists (the code parses it and never uses it).
 
 State: ``state_dict`` holds the R2D2 learner's state (weights, optimiser, task replay, partial episodes, RNGs)
@@ -62,12 +62,12 @@ from torch import nn
 from lh_bench.errors import LhBenchError
 from lh_bench.suite.rules import GameConfig
 
-from .cl_config import CLConfig, budget_name_of, make_cl_config, resolved_sizes
+from .cl_config import CLConfig, make_cl_config, resolved_sizes
 from .cl_math import agem_project, ewc_penalty, fisher_from_grads, flat_grad, online_fisher, set_flat_grad
 from .cl_memory import EpisodicMemory
-from .r2d2_agent import R2D2Agent, load_r2d2_policy
-from .r2d2_config import R2D2Config
-from .r2d2_net import num_params
+from .r2d2.agent import R2D2Agent, load_r2d2_policy
+from .r2d2.config import R2D2Config
+from .r2d2.net import num_params
 
 BATCH_KEYS_T = ("x", "legal", "action", "reward", "aux")  # time-major fields of a decoded batch
 
@@ -87,34 +87,25 @@ _INITIAL_CACHE: dict[tuple, InitialNetwork] = {}
 
 
 def resolve_initial(initial: dict | None, game: GameConfig, device: str = "cpu") -> InitialNetwork:
-    """The starting network named by the harness's ``initial`` (see the module docstring); cached per name."""
+    """The starting network named by the harness's ``initial`` (see the module docstring); cached per file.
+
+    ``initial``: ``{"id", "weights", "sha256", "source"}``; ``weights`` is a file (the task's own, ``source``
+    "weights", or a learned pool agent's, ``source`` "pool") or None, and then ``why_fresh`` may say why."""
     initial = dict(initial or {})
     lid, path, sha = initial.get("id"), initial.get("weights"), initial.get("sha256")
-    key = (lid, path, sha, game.players, game.hand_size)
+    source = initial.get("source") or "weights"
+    key = (lid, path, sha, source, initial.get("why_fresh"), game.players, game.hand_size)
     if key in _INITIAL_CACHE:
         return _INITIAL_CACHE[key]
     if path:
         agent = load_r2d2_policy(path, sha, device="cpu")
-        res = _from_agent(agent, game, {"source": "weights", "learner": lid, "weights": str(path), "sha256": sha})
-    elif lid:
-        entry, pool = None, None
-        try:
-            from lh_bench.suite.pool import load_pool
-
-            pool = load_pool()
-            entry = pool.agents.get(lid)
-        except Exception as exc:  # noqa: BLE001 - no pool: a fresh network, said so
-            why = f"the pool could not be read ({type(exc).__name__}: {exc})"
-            res = InitialNetwork(None, None, _fresh_info(lid, why))
+        if source == "pool":
+            info = {"source": "pool", "learner": lid, "sha256": sha}
         else:
-            if entry is not None and entry.kind == "learned":
-                agent = pool.make_policy(lid, device="cpu")
-                res = _from_agent(agent, game, {"source": "pool", "learner": lid, "sha256": entry.sha256})
-            elif entry is not None:
-                why = f"pool agent {lid!r} is not a learned network (kind {entry.kind}, method {entry.method})"
-                res = InitialNetwork(None, None, _fresh_info(lid, why))
-            else:
-                res = InitialNetwork(None, None, _fresh_info(lid, f"{lid!r} is not a pool id"))
+            info = {"source": "weights", "learner": lid, "weights": str(path), "sha256": sha}
+        res = _from_agent(agent, game, info)
+    elif lid:
+        res = InitialNetwork(None, None, _fresh_info(lid, initial.get("why_fresh") or f"{lid!r} is not a pool id"))
     else:
         res = InitialNetwork(None, None, _fresh_info(None, "the task names no learner"))
     _INITIAL_CACHE[key] = res
@@ -194,7 +185,7 @@ class CLLearner(R2D2Agent):
         **options: Any,
     ):
         budget = dict(budget or {})
-        self.budget_name = budget_name_of(budget, budget_name)
+        self.budget_name = str(budget_name or "paper")  # no name: the paper's values, no CPU preset
         self.cl: CLConfig = make_cl_config(self.budget_name, {"method": self.METHOD, **self.DEFAULTS}, options)
         self.sizes = resolved_sizes(self.cl, budget)
         self.base_batch = self.sizes["base_batch"]  # the batch of a few-shot copy and of ER / A-GEM's memory part

@@ -1,11 +1,11 @@
 """Settings of the lifelong-learning baselines (:mod:`lh_bench.agents.baselines`) and the R2D2 config they train.
 
-:class:`CLConfig` defaults are the values of the paper's continual-training scripts (original-code.md sections 3
-and 7): Adam (eps 1.5e-5) or SGD (momentum 0.8) at ``lr = final_lr = 6.25e-5`` (no ``--decay_lr``; with
-``decay_lr`` the task-k rate is ``max(initial_lr * lr_gamma**k, lr)`` with the scripts' 0.02 and 0.2), clip 5,
-target sync every 2500 updates of a task, batch = the budget's (32) plus as many replayed sequences for ER,
-EWC lambda 50000 and gamma 1, few-shot copies at ``lr`` with a target sync every 5 updates, multi-task batch 128
-(4 x 32) and buffer 163,840 (5 x 32,768). Dropout is 0 (the original parses ``--dropout_p`` and never uses it).
+:class:`CLConfig` defaults are the values of the paper's continual-training scripts (docs/paper-protocol.md): Adam
+(eps 1.5e-5) or SGD (momentum 0.8) at ``lr = final_lr = 6.25e-5`` (no ``--decay_lr``; with ``decay_lr`` the task-k
+rate is ``max(initial_lr * lr_gamma**k, lr)`` with the scripts' 0.02 and 0.2), clip 5, target sync every 2500
+updates of a task, batch = the budget's (32) plus as many replayed sequences for ER, EWC lambda 50000 and gamma 1,
+few-shot copies at ``lr`` with a target sync every 5 updates, multi-task batch 128 (4 x 32) and buffer 163,840 (5 x
+32,768). Dropout is 0 (the original parses ``--dropout_p`` and never uses it).
 
 Sizes of the network and replay come from the budget (``replay_buffer_size``, ``burn_in``, ``batch_size``,
 ``episodic_memory_size``, ``few_shot_buffer_size``, ``few_shot_burn_in``). ``CPU_PRESETS`` overrides a few
@@ -48,7 +48,7 @@ class CLConfig:
     ewc_lambda: float = 50_000.0
     ewc_gamma: float = 1.0
     ewc_online: bool = False
-    ewc_paper_online: bool = True  # online penalty x gamma x tasks so far, as the paper's code (quirk 8.5)
+    ewc_paper_online: bool = True  # online penalty x gamma x tasks so far, as the paper's code (quirk Q5)
     fisher_batches: int = 1  # minibatches of the task replay averaged into the Fisher (the paper: 1)
     # ----- multi-task
     mtl_batch_factor: int = 4  # 128 = 4 x 32
@@ -107,27 +107,17 @@ CPU_PRESETS: dict[str, dict] = {
     "small": dict(_CPU, lr=5e-4, few_shot_lr=5e-4, fresh_hidden=128),
 }
 
-#: Budget sizes the learner reads (the harness passes the budget as a dict of these keys and more).
-BUDGET_FALLBACK = {
-    "epochs_per_task": 2,
-    "updates_per_epoch": 5,
-    "batch_size": 8,
-    "replay_buffer_size": 512,
-    "burn_in": 64,
-    "episodic_memory_size": 256,
-    "few_shot_buffer_size": 128,
-    "few_shot_burn_in": 16,
-}
-
-
-def budget_name_of(budget: dict, name: str | None) -> str:
-    """The budget's name when the harness gave it, else a guess from its sizes (paper-sized buffers -> paper)."""
-    if name:
-        return str(name)
-    if int(budget.get("replay_buffer_size", 0)) >= 32768:
-        return "paper"
-    per_task = int(budget.get("epochs_per_task", 0)) * int(budget.get("updates_per_epoch", 0))
-    return "smoke" if per_task <= 100 else "small"
+#: The budget keys the learner reads (the harness passes the task's budget as a dict of these keys and more).
+BUDGET_KEYS = (
+    "epochs_per_task",
+    "updates_per_epoch",
+    "batch_size",
+    "replay_buffer_size",
+    "burn_in",
+    "episodic_memory_size",
+    "few_shot_buffer_size",
+    "few_shot_burn_in",
+)
 
 
 def make_cl_config(budget_name: str, class_defaults: dict | None = None, options: dict | None = None) -> CLConfig:
@@ -141,7 +131,10 @@ def make_cl_config(budget_name: str, class_defaults: dict | None = None, options
 
 def resolved_sizes(cl: CLConfig, budget: dict) -> dict[str, int]:
     """The integer sizes one learner uses, from ``cl`` and the budget dict."""
-    b = {**BUDGET_FALLBACK, **{k: v for k, v in budget.items() if v is not None}}
+    missing = [k for k in BUDGET_KEYS if budget.get(k) is None]
+    if missing:
+        raise ValueError(f"the budget lacks {', '.join(missing)} (pass a task budget, e.g. spec.budget('smoke'))")
+    b = budget
     batch = int(cl.batch_size or b["batch_size"])
     capacity = int(b["replay_buffer_size"])
     burn_in = int(b["burn_in"])

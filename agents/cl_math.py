@@ -1,6 +1,6 @@
 """The arithmetic of the lifelong-learning baselines, as pure torch functions (hand-checkable, unit-tested).
 
-- A-GEM (Chaudhry et al. 2019; original-code.md section 3, ``utils.grad_proj``): with the current gradient ``g``
+- A-GEM (Chaudhry et al. 2019; docs/paper-protocol.md, ``utils.grad_proj``): with the current gradient ``g``
   and the reference gradient ``g_ref`` of a batch from the episodic memories, both flattened float32[P],
   ``g <- g - (g.g_ref / g_ref.g_ref) g_ref`` when ``g.g_ref < 0``, else ``g`` unchanged.
 - EWC (Kirkpatrick et al. 2017; online: Schwarz et al. 2018; ``pyhanabi/ewc.py``): the Fisher of a task is the
@@ -84,7 +84,7 @@ def ewc_penalty(
     """``scale * sum over (F_k, theta*_k) in terms`` of :func:`quadratic_penalty`.
 
     Offline EWC passes one term per finished task and ``scale = 1``; online EWC passes its single running term
-    with ``scale = gamma`` (times the number of finished tasks in the paper's code, original-code.md 8.5)."""
+    with ``scale = gamma`` (times the number of finished tasks in the paper's code, quirk Q5)."""
     total = None
     for fisher, star in terms:
         q = quadratic_penalty(params, fisher, star)

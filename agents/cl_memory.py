@@ -1,6 +1,7 @@
 """Episodic memory of the memory-based baselines (ER, A-GEM): one frozen replay per finished task.
 
-At the end of task k the learner's prioritized task replay (:class:`~lh_bench.agents.replay.SequenceReplay`) is
+At the end of task k the learner's prioritized task replay
+(:class:`~lh_bench.agents.r2d2.sequence_replay.SequenceReplay`) is
 *sliced* to its newest ``size`` sequences (the original's ``slice``; the paper's scripts keep the whole buffer,
 ``size`` = the buffer) and stored as memory k. How a memory is sampled (``priority``):
 
@@ -22,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .replay import SequenceReplay
+from .r2d2.sequence_replay import SequenceReplay
 
 PRIORITY_MODES = ("td", "fifo", "reward")
 REWARD_PRIORITY_FLOOR = 0.01

@@ -8,7 +8,7 @@ SplitMix64 state and is advanced in place. Nothing else is read, so the agents c
 Two kinds of agents:
 
 * **Walton-Rivers et al. (2017)** production-rule agents (codes 0-7): each fires the first applicable rule of
-  its list (hle-engine.md 4.2). Rule names follow the Java originals (PlaySafeCard, OsawaDiscard, ...).
+  its list (docs/rule_agents.md). Rule names follow the Java originals (PlaySafeCard, OsawaDiscard, ...).
 * **Convention agents** (codes 10-17): a hint *means* something. The code fixes the convention, i.e. how a
   colour hint and a rank hint are read (information only, "play the newest touched card", "play the oldest
   touched card", "play the slot whose index is the hinted value") and which unhinted card is the chop (the

@@ -13,7 +13,7 @@ Conventions (everything relative to the observer, "me"; the other seat is "partn
 - slots 0..4, slot 0 = oldest card;
 - move ids: discard ``i``, play ``5 + i``, colour hint ``10 + c``, rank hint ``15 + r``, no-op ``20``.
 
-Bit layout read (hle-engine.md 2.4): partner hand 0-124, deck thermometer 127-166, fireworks 167-191,
+Bit layout read (docs/rules-and-encodings.md): partner hand 0-124, deck thermometer 127-166, fireworks 167-191,
 info 192-199, life 200-202, discards 203-252, last action 253-307, card knowledge 308-657 (me at 308,
 partner at 483; per slot 25 plausible bits, 5 colour-hinted, 5 rank-hinted).
 """

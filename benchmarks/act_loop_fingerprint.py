@@ -19,10 +19,10 @@ import hashlib
 
 import numpy as np
 
-from lh_bench.agents.r2d2_agent import R2D2Agent
-from lh_bench.agents.r2d2_config import make_config, parse_method
+from lh_bench.agents.r2d2.agent import R2D2Agent
+from lh_bench.agents.r2d2.config import make_config, parse_method
+from lh_bench.agents.r2d2.selfplay import SelfPlayActor
 from lh_bench.agents.rule_pool import get_rule_agent
-from lh_bench.harness.selfplay import SelfPlayActor
 
 TEACHER = "rank-new-03"
 # name -> (method, rule-agent teacher or None, explore, max_games)

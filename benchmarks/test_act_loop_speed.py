@@ -3,7 +3,7 @@
     python -m pytest benchmarks/test_act_loop_speed.py --benchmark-columns=median,mean,rounds
 
 Both benchmarks of a group use one Type-1 IQL agent on one torch thread: ``act_loop`` is one step of
-:class:`~lh_bench.harness.selfplay.SelfPlayActor` (observe every seat, the batched network call, epsilon-greedy,
+:class:`~lh_bench.agents.r2d2.selfplay.SelfPlayActor` (observe every seat, the batched network call, epsilon-greedy,
 engine step, packed storage); ``network_alone`` is the network call alone on the same rows, input and recurrent
 state. The harness overhead is median(act_loop) / median(network_alone) - 1; ``lh-bench bench train`` prints it
 from interleaved slices, which is steadier on a noisy machine (docs/performance.md).
@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 import torch
 
-from lh_bench.agents.r2d2_agent import R2D2Agent
-from lh_bench.agents.r2d2_config import make_config
-from lh_bench.harness.selfplay import SelfPlayActor
+from lh_bench.agents.r2d2.agent import R2D2Agent
+from lh_bench.agents.r2d2.config import make_config
+from lh_bench.agents.r2d2.selfplay import SelfPlayActor
 from lh_bench.suite.packing import sad_from_hle
 
 

@@ -1,12 +1,12 @@
-"""Turn an agent spec (``module:Class``, ``path/to/file.py:Class`` or a pool id) into a :class:`Policy`.
+"""Turn a code spec (``module:Class`` or ``path/to/file.py:Class``) into a :class:`Policy`.
 
 Spec forms:
 
 - ``pkg.module:Name`` -- a dotted module importable from ``sys.path`` or the current directory;
-- ``path/to/file.py:Name`` -- a Python file (absolute or relative to the current directory);
-- ``some-id`` (no ``:``) -- a pool id, handed to a resolver: the ``resolver`` argument, else the function given to
-  :func:`register_pool_resolver`. If none is registered, ``lh_bench.suite.pool`` is imported once (if it exists)
-  so that it can register itself.
+- ``path/to/file.py:Name`` -- a Python file (absolute or relative to the current directory).
+
+Pool ids are resolved one layer up, by :func:`lh_bench.harness.pool.load_agent`, which falls back to
+:func:`load_policy` for code specs.
 
 ``Name`` is a class or any factory callable; it is called with ``**kwargs``. Every failure is raised as ONE line,
 :class:`~lh_bench.errors.LhBenchError` (exit code 2) naming the spec and what is wrong.
@@ -23,30 +23,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from lh_bench.errors import LhBenchError
+from lh_bench.errors import LhBenchError, one_line
 
 from .protocol import ENCODINGS, Policy
-
-PoolResolver = Callable[..., Any]
-"""``resolver(pool_id, **kwargs) -> Policy``; raise ``KeyError`` (or ``LhBenchError``) for an unknown id."""
-
-_POOL_RESOLVER: PoolResolver | None = None
-_POOL_MODULE = "lh_bench.suite.pool"
-
-
-def register_pool_resolver(fn: PoolResolver | None) -> PoolResolver | None:
-    """Install ``fn(pool_id, **kwargs) -> Policy`` as the pool-id resolver (None removes it); returns the old one."""
-    global _POOL_RESOLVER
-    if fn is not None and not callable(fn):
-        raise TypeError("the pool resolver must be callable")
-    old, _POOL_RESOLVER = _POOL_RESOLVER, fn
-    return old
-
-
-def one_line(exc: BaseException) -> str:
-    """``ExcType: message`` collapsed to one line (the message's lines joined by ' | ')."""
-    msg = " | ".join(part.strip() for part in str(exc).splitlines() if part.strip())
-    return f"{type(exc).__name__}: {msg}" if msg else type(exc).__name__
 
 
 def _fail(spec: str, what: str) -> LhBenchError:
@@ -118,40 +97,9 @@ def check_policy_object(spec: str, obj: Any) -> Policy:
     return obj
 
 
-def _resolve_pool(spec: str, resolver: PoolResolver | None, kwargs: dict) -> Any:
-    fn = resolver or _POOL_RESOLVER
-    if fn is None:
-        try:
-            importlib.import_module(_POOL_MODULE)  # the pool module registers itself on import
-        except ModuleNotFoundError as exc:
-            if exc.name != _POOL_MODULE:
-                raise _fail(spec, f"importing {_POOL_MODULE} failed: {one_line(exc)}") from exc
-        fn = _POOL_RESOLVER
-    if fn is None:
-        raise _fail(spec, "not MODULE:CLASS or FILE.py:CLASS, and no pool resolver is registered to look up pool ids")
-    try:
-        return fn(spec, **kwargs)
-    except LhBenchError:
-        raise
-    except KeyError as exc:
-        raise _fail(spec, "unknown pool id") from exc
-    except Exception as exc:
-        raise _fail(spec, f"building the pool agent failed: {one_line(exc)}") from exc
-
-
-def load_policy(name: str, resolver: PoolResolver | None = None, **kwargs: Any) -> Policy:
-    """Build the policy named by ``name`` (see the module docstring); ``kwargs`` go to its constructor.
-
-    Raises :class:`LhBenchError` (exit code 2), one line, for: an empty spec, a missing module or file, a syntax
-    or import error inside it, a missing attribute, a constructor that raises, an object without
-    ``encoding``/``reset``/``act``, or an unknown encoding.
-    """
-    if not isinstance(name, str) or not name.strip():
-        raise LhBenchError(f"agent spec must be MODULE:CLASS, FILE.py:CLASS or a pool id, got {name!r}", 2)
-    spec = name.strip()
-    if ":" not in spec:
-        obj = _resolve_pool(spec, resolver, kwargs)
-        return check_policy_object(spec, obj)
+def resolve_factory(spec: str) -> Callable[..., Any]:
+    """The class or factory named by the code spec ``MODULE:NAME`` / ``FILE.py:NAME`` (imported once; modules are
+    cached). One-line :class:`LhBenchError` for a missing module, file or attribute or a non-callable."""
     target, _, attr = spec.rpartition(":")
     if not target or not attr:
         raise _fail(spec, "expected MODULE:CLASS or FILE.py:CLASS")
@@ -167,6 +115,23 @@ def load_policy(name: str, resolver: PoolResolver | None = None, **kwargs: Any) 
     factory = getattr(module, attr)
     if not callable(factory):
         raise _fail(spec, f"{attr!r} in {target} is a {type(factory).__name__} object, not a class or factory")
+    return factory
+
+
+def load_policy(name: str, **kwargs: Any) -> Policy:
+    """Build the policy named by the code spec ``name`` (see the module docstring); ``kwargs`` go to its constructor.
+
+    Raises :class:`LhBenchError` (exit code 2), one line, for: an empty spec, a missing module or file, a syntax
+    or import error inside it, a missing attribute, a constructor that raises, an object without
+    ``encoding``/``reset``/``act``, or an unknown encoding.
+    """
+    if not isinstance(name, str) or not name.strip():
+        raise LhBenchError(f"agent spec must be MODULE:CLASS or FILE.py:CLASS, got {name!r}", 2)
+    spec = name.strip()
+    if ":" not in spec:
+        raise _fail(spec, "expected MODULE:CLASS or FILE.py:CLASS (pool ids are resolved by the pool)")
+    factory = resolve_factory(spec)
+    attr = spec.rpartition(":")[2]
     try:
         obj = factory(**kwargs)
     except Exception as exc:

@@ -34,9 +34,11 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from lh_bench.errors import one_line
 from lh_bench.suite import GameConfig, HanabiEngine
 
-from .agent_loading import one_line
+from .learner import LEARNER_METHODS
+from .play import AgentError, play_games
 from .protocol import ENCODINGS, Policy
 
 CHECK_NAMES = (
@@ -140,63 +142,19 @@ class ConformanceReport:
         return f"{head}\n{tabulate(rows, headers=('check', 'result', 'detail'))}\n{verdict}"
 
 
-class _CheckFailed(Exception):
+class _CheckFailed(AgentError):
+    """A check failed inside a policy call; :func:`~lh_bench.harness.play.guarded_call` lets it through as is."""
+
     def __init__(self, failure: Failure):
-        super().__init__(failure.line())
+        super().__init__("policy", failure.where(), failure.reason)
         self.failure = failure
 
 
-# --------------------------------------------------------------------------------------------- observations
-class _Observer:
-    """Produces float/uint8[B, P, D] observations in one encoding; raises RuntimeError with one clear line."""
-
-    def __init__(self, encoding: str, engine: HanabiEngine):
-        self.encoding = encoding
-        self.engine = engine
-        self.cfg = engine.config
-        self._tail: np.ndarray | None = None  # sad_greedy: greedy section computed before the last step
-        if encoding in ("sad", "sad_greedy"):
-            try:
-                from lh_bench.suite.observe import encode_sad
-            except ImportError as exc:
-                raise RuntimeError(
-                    f"encoding {encoding!r} needs lh_bench.suite.observe.encode_sad, which is unavailable "
-                    f"({one_line(exc)})"
-                ) from exc
-            self._encode_sad = encode_sad
-
-    @property
-    def dim(self) -> int:
-        if self.encoding == "hle":
-            return self.cfg.hle_dim
-        return self.cfg.sad_dim + (self.cfg.last_action_dim if self.encoding == "sad_greedy" else 0)
-
-    def observe(self, first: np.ndarray) -> np.ndarray:
-        if self.encoding == "hle":
-            return self.engine.encode_hle()
-        base = np.asarray(self._encode_sad(self.engine), dtype=np.float32)
-        if self.encoding == "sad":
-            return base
-        B, P = self.engine.batch, self.cfg.players
-        out = np.zeros((B, P, self.dim), dtype=np.float32)
-        out[..., : self.cfg.sad_dim] = base[..., : self.cfg.sad_dim]
-        if self._tail is not None:
-            out[..., self.cfg.sad_dim :] = self._tail
-            out[first, :, self.cfg.sad_dim :] = 0.0  # a new game's first state has no greedy action
-        return out
-
-    def before_step(self, greedy: np.ndarray) -> None:
-        """sad_greedy: remember the greedy section of the seat on turn (greedy int[B], -1 = none) pre-move."""
-        if self.encoding != "sad_greedy":
-            return
-        full = np.asarray(self._encode_sad(self.engine, greedy=greedy), dtype=np.float32)
-        self._tail = full[..., self.cfg.sad_dim : self.dim].copy()
-
-
-def _check_shape(obs: np.ndarray, encoding: str, B: int, P: int, dim: int) -> None:
-    want = (B, P, dim)
-    if obs.shape != want:
-        raise RuntimeError(f"the {encoding!r} encoder returned shape {obs.shape}, expected {want}")
+def observation_dim(encoding: str, config: GameConfig) -> int:
+    """The length of one observation in ``encoding``."""
+    if encoding == "hle":
+        return config.hle_dim
+    return config.sad_dim + (config.last_action_dim if encoding == "sad_greedy" else 0)
 
 
 # --------------------------------------------------------------------------------------------- one scenario
@@ -212,8 +170,96 @@ class _Run:
     greedy_calls: int = 0
 
 
-def _random_actions(rng: np.random.Generator, legal: np.ndarray) -> np.ndarray:
-    return (rng.random(legal.shape) * legal).argmax(axis=1)
+class _RandomPartner:
+    """The random-legal seat of a scenario: its own generator, whatever seed ``reset`` gets."""
+
+    encoding = "hle"
+
+    def __init__(self, rng_seed: list[int]):
+        self.rng_seed = rng_seed
+
+    def reset(self, batch_size: int, seed: int) -> None:
+        self.rng = np.random.default_rng(self.rng_seed)
+
+    def act(self, obs, legal, first):
+        return (self.rng.random(legal.shape) * legal).argmax(axis=1)
+
+
+class _Checked:
+    """The policy under test in one seat: every call is checked, and a problem raises :class:`_CheckFailed`
+    naming the check (the conformance checker's strict validation)."""
+
+    def __init__(self, policy, run: _Run, scenario: str, seat: int, noop: int):
+        self.policy, self.run, self.scenario, self.seat, self.noop = policy, run, scenario, seat, noop
+        self.encoding = policy.encoding
+        self.count_steps = seat == 0  # one seat counts the steps with partial restarts
+        self.step = -1
+        self.on_turn = np.zeros(0, dtype=np.bool_)
+        self.legal = np.zeros((0, 0), dtype=np.uint8)
+        if self.encoding == "sad_greedy" and hasattr(policy, "greedy_action"):
+            self.greedy_action = self._greedy
+
+    def where(self) -> dict:
+        return {"scenario": self.scenario, "step": self.step, "seat": self.seat}
+
+    def reset(self, batch_size: int, seed: int) -> None:
+        try:
+            self.policy.reset(batch_size, seed)
+        except Exception as exc:
+            why = f"reset({batch_size}, {seed}) raised {one_line(exc)}"
+            raise _CheckFailed(Failure("reset", self.scenario, None, "all", self.seat, why)) from None
+
+    def act(self, obs, legal, first):
+        self.step += 1
+        where = self.where()
+        partial = bool(first.any() and not first.all())
+        if self.count_steps:
+            self.run.partial_first_steps += partial
+        o, lg, f = np.ascontiguousarray(obs), legal.copy(), first.copy()
+        o_ref, lg_ref = o.copy(), lg.copy()
+        t0 = time.perf_counter()
+        try:
+            out = self.policy.act(o, lg, f)
+        except Exception as exc:
+            if partial:
+                rows = np.flatnonzero(first).tolist()
+                why = f"act raised {one_line(exc)} when only games {rows} restarted (first=True)"
+                raise _CheckFailed(Failure("first", game=str(rows), reason=why, **where)) from None
+            raise _CheckFailed(Failure("act", game="all", reason=f"act raised {one_line(exc)}", **where)) from None
+        self.run.act_time += time.perf_counter() - t0
+        self.run.act_calls += 1
+        self.on_turn = legal[:, : self.noop].any(axis=1)
+        self.legal = legal
+        a = _validate(out, legal, self.on_turn, self.noop, where)
+        if not (np.array_equal(o, o_ref) and np.array_equal(lg, lg_ref)):
+            bad = np.flatnonzero((o != o_ref).any(axis=1) | (lg != lg_ref).any(axis=1))
+            why = "act modified its obs/legal input arrays in place"
+            raise _CheckFailed(Failure("no_mutation", game=str(int(bad[0])), reason=why, **where))
+        return a
+
+    def _greedy(self) -> np.ndarray:
+        where = self.where()
+        g = _greedy(self.policy, self.legal.shape[0], where)
+        bad = np.flatnonzero(self.on_turn & ((g < 0) | (g >= self.noop) | ~_take(self.legal, g)))
+        if bad.size:
+            why = f"greedy_action {int(g[bad[0]])} is not a legal move for the seat on turn"
+            raise _CheckFailed(Failure("greedy", game=str(int(bad[0])), reason=why, **where))
+        self.run.greedy_calls += 1
+        return np.where(self.on_turn, g, self.noop)
+
+
+class _ScenarioRecorder:
+    """Hook of :func:`play_games`: the actions of every step, the step count and the restarts."""
+
+    def __init__(self, run: _Run):
+        self.run = run
+
+    def after_step(self, engine, actions, running) -> None:
+        self.run.actions.append(actions.copy())
+        self.run.steps += 1
+
+    def redealt(self, engine, rows) -> None:
+        self.run.restarts += int(rows.sum())
 
 
 def _validate(out, legal: np.ndarray, on_turn: np.ndarray, noop: int, where: dict) -> np.ndarray:
@@ -252,102 +298,36 @@ def _validate(out, legal: np.ndarray, on_turn: np.ndarray, noop: int, where: dic
 def _run_scenario(
     seats: list, scenario_idx: int, games: int, episodes: int, seed: int, config: GameConfig, max_steps: int
 ) -> _Run:
-    """Play one scenario; ``seats`` holds a Policy or RANDOM per seat."""
+    """Play one scenario through :func:`play_games`; ``seats`` holds a Policy or RANDOM per seat."""
     name = SCENARIOS[scenario_idx]
     run = _Run()
-    B, P, noop = games, config.players, config.noop
+    B, noop = games, config.noop
     engine = HanabiEngine(config, batch=B, parallel=False)
     deal_rng = np.random.default_rng([seed, scenario_idx])
-    rand_rng = np.random.default_rng([seed, scenario_idx, 99])
-    engine.reset(deal_rng.integers(0, 2**62, size=B, dtype=np.int64))
-    observer = _Observer(seats_encoding(seats), engine)
-    for p, pol in enumerate(seats):
-        if pol is RANDOM:
-            continue
-        try:
-            pol.reset(B, seed + p)
-        except Exception as exc:
-            run.failure = Failure("reset", name, None, "all", p, f"reset({B}, {seed + p}) raised {one_line(exc)}")
-            return run
-    first = np.ones(B, dtype=np.bool_)
-    games_done = np.zeros(B, dtype=np.int64)
-    finished = np.zeros(B, dtype=np.bool_)
+    roles = [
+        _RandomPartner([seed, scenario_idx, 99]) if pol is RANDOM else _Checked(pol, run, name, p, noop)
+        for p, pol in enumerate(seats)
+    ]
+    if isinstance(roles[0], _RandomPartner):  # then the checked seat counts the partial-restart steps
+        roles[1].count_steps = True
+    deals = deal_rng.integers(0, 2**62, size=B, dtype=np.int64)
+
+    def redeal(rows: np.ndarray) -> np.ndarray:
+        return deal_rng.integers(0, 2**62, size=B, dtype=np.int64)
+
     try:
-        for step in range(max_steps):
-            try:
-                obs = observer.observe(first)
-                _check_shape(obs, observer.encoding, B, P, observer.dim)
-            except Exception as exc:  # the encoder (not the policy) failed
-                raise _CheckFailed(Failure("encoding", name, step, "all", None, one_line(exc))) from None
-            mask = engine.legal_mask().copy()
-            running = engine.status == 0
-            cur = engine.cur_player.astype(np.int64)
-            actions = np.empty((B, P), dtype=np.int64)
-            greedy = np.full(B, -1, dtype=np.int64)
-            partial = bool(first.any() and not first.all())
-            run.partial_first_steps += partial
-            for p, pol in enumerate(seats):
-                legal = mask[:, p]
-                on_turn = running & (cur == p)
-                if pol is RANDOM:
-                    actions[:, p] = _random_actions(rand_rng, legal)
-                    greedy[on_turn] = actions[on_turn, p]
-                    continue
-                where = {"scenario": name, "step": step, "seat": p}
-                o, lg, f = np.ascontiguousarray(obs[:, p]), legal.copy(), first.copy()
-                o_ref, lg_ref = o.copy(), lg.copy()
-                t0 = time.perf_counter()
-                try:
-                    out = pol.act(o, lg, f)
-                except Exception as exc:
-                    if partial:
-                        rows = np.flatnonzero(first).tolist()
-                        why = f"act raised {one_line(exc)} when only games {rows} restarted (first=True)"
-                        raise _CheckFailed(Failure("first", game=str(rows), reason=why, **where)) from None
-                    raise _CheckFailed(
-                        Failure("act", game="all", reason=f"act raised {one_line(exc)}", **where)
-                    ) from None
-                run.act_time += time.perf_counter() - t0
-                run.act_calls += 1
-                actions[:, p] = _validate(out, legal, on_turn, noop, where)
-                if not (np.array_equal(o, o_ref) and np.array_equal(lg, lg_ref)):
-                    bad = np.flatnonzero((o != o_ref).any(axis=1) | (lg != lg_ref).any(axis=1))
-                    why = "act modified its obs/legal input arrays in place"
-                    raise _CheckFailed(Failure("no_mutation", game=str(int(bad[0])), reason=why, **where))
-                g_act = actions[:, p]
-                if observer.encoding == "sad_greedy" and hasattr(pol, "greedy_action"):
-                    g_act = _greedy(pol, B, where)
-                    bad = np.flatnonzero(on_turn & ((g_act < 0) | (g_act >= noop) | ~_take(legal, g_act)))
-                    if bad.size:
-                        why = f"greedy_action {int(g_act[bad[0]])} is not a legal move for the seat on turn"
-                        raise _CheckFailed(Failure("greedy", game=str(int(bad[0])), reason=why, **where))
-                    run.greedy_calls += 1
-                greedy[on_turn] = g_act[on_turn]
-            try:
-                observer.before_step(greedy)
-            except Exception as exc:
-                raise _CheckFailed(Failure("encoding", name, step, "all", None, one_line(exc))) from None
-            engine.step(actions)
-            run.actions.append(actions)
-            run.steps = step + 1
-            first[:] = False
-            newly = engine.done & ~finished
-            games_done[newly] += 1
-            again = newly & (games_done < episodes)
-            finished |= newly & ~again
-            if again.any():
-                run.restarts += int(again.sum())
-                engine.reset(deal_rng.integers(0, 2**62, size=B, dtype=np.int64), where=again)
-                first[again] = True
-            if finished.all():
-                break
-        else:
-            left = np.flatnonzero(~finished).tolist()
-            run.failure = Failure(
-                "act", name, max_steps, str(left), None, f"games still running after {max_steps} steps"
-            )
+        play_games(
+            engine, roles, ("seat 0", "seat 1"), deals, np.zeros(B, dtype=np.int64), [seed, seed + 1],
+            hooks=[_ScenarioRecorder(run)], episodes=episodes, redeal=redeal, max_steps=max_steps,
+        )  # fmt: skip
     except _CheckFailed as exc:
         run.failure = exc.failure
+    except RuntimeError as exc:
+        if "still running" not in str(exc):
+            raise
+        run.failure = Failure("act", name, max_steps, "all", None, f"games still running after {max_steps} steps")
+    except Exception as exc:  # the encoder (not the policy) failed
+        run.failure = Failure("encoding", name, run.steps, "all", None, one_line(exc))
     return run
 
 
@@ -370,11 +350,6 @@ def _take(legal: np.ndarray, acts: np.ndarray) -> np.ndarray:
     out = np.zeros(len(acts), dtype=np.bool_)
     out[ok] = legal[np.flatnonzero(ok), acts[ok]] != 0
     return out
-
-
-def seats_encoding(seats: list) -> str:
-    encs = {pol.encoding for pol in seats if pol is not RANDOM}
-    return encs.pop() if len(encs) == 1 else "hle"
 
 
 def _first_difference(a: list[np.ndarray], b: list[np.ndarray]) -> tuple[int, int, int] | None:
@@ -422,13 +397,8 @@ def check_policy(
     if not enc_ok:
         put("encoding", "FAIL", f"unknown encoding {encoding!r} (expected one of {', '.join(ENCODINGS)})")
     else:
-        try:
-            probe = _Observer(encoding, HanabiEngine(config, batch=1, parallel=False))
-            dtype = "uint8" if encoding == "hle" else "float32"
-            put("encoding", "pass", f"{encoding}: {dtype}[B, {probe.dim}]")
-        except RuntimeError as exc:
-            put("encoding", "FAIL", str(exc), Failure("encoding", "setup", None, "all", None, str(exc)))
-            enc_ok = False
+        dtype = "uint8" if encoding == "hle" else "float32"
+        put("encoding", "pass", f"{encoding}: {dtype}[B, {observation_dim(encoding, config)}]")
     if not enc_ok:
         for c in CHECK_NAMES[1:]:
             put(c, "skip", "not run: no observations")
@@ -504,7 +474,7 @@ def check_policy(
 
 
 # =============================================================================================================
-# Learners: ``lh-bench check agent SPEC --learner`` (a separate checker; the policy checks above are untouched)
+# Learners: ``lh-bench check agent SPEC --learner``
 # =============================================================================================================
 #: The learner checks, in report order (see :func:`check_learner`).
 LEARNER_CHECK_NAMES = (
@@ -518,7 +488,6 @@ LEARNER_CHECK_NAMES = (
     "same_update",
     "determinism",
 )
-LEARNER_METHODS = ("set_mode", "observe", "train", "begin_task", "end_task", "state_dict", "load_state_dict")
 # The script every learner instance under test follows: (operation, argument). "play" plays train-mode games
 # (act + observe) against a random-legal partner, "eval" plays greedy games without observe; the argument of
 # play/eval picks the deals, that of begin_task/end_task the task index.
@@ -616,7 +585,6 @@ class _LearnerTrace:
 
 def _learner_step(learner, op: str, arg: int, trace: _LearnerTrace, games: int, seed: int, updates: int, config):
     """Run one operation of the script on ``learner``; raises _LearnerFailed naming the check on any problem."""
-    from .evaluate import AgentError, play_games
 
     where = {"scenario": f"{op} {arg}", "step": None, "game": "all", "seat": None}
     try:

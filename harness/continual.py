@@ -1,4 +1,4 @@
-"""The continual-training loop of the paper (original-code.md section 3) for one task spec and one learner.
+"""The continual-training loop of the paper (docs/paper-protocol.md) for one task spec and one learner.
 
 For every training seed ``s`` (one "run" each; the budget's ``runs`` seeds of ``spec.seeds.train``, or one
 given seed):
@@ -33,15 +33,15 @@ harness's whole state (all scores so far, the next task/epoch) and those generat
 them and continues with the next epoch, so a resumed run gives the same results as an uninterrupted one as
 long as the learner's ``state_dict`` captures it completely.
 
-Deviations from the paper's code, on purpose: the learner's seat is drawn per game (the code fixes it per task
-and actor device), only the learner's own seat feeds its ``observe`` (the code also pushes the partner's
-transitions into the learner's buffer), partners play greedily (the code lets them explore with the learner's
-epsilon list), and an epoch is a fixed number of games followed by ``updates_per_epoch`` updates (the code's
-actors run asynchronously).
+Deviations from the paper's code, on purpose (docs/paper-protocol.md lists them all): the learner's seat is
+drawn per game (the code fixes it per task and actor device), only the learner's own seat feeds its
+``observe`` (the code also pushes the partner's transitions into the learner's buffer), partners play greedily
+(the code lets them explore with the learner's epsilon list), and an epoch is a fixed number of games followed
+by ``updates_per_epoch`` updates (the code's actors run asynchronously).
 
 Errors: a learner or partner that raises or returns a bad action (shape, dtype, NaN, illegal), or a learner
 call (the learner or a copy of it) that exceeds the per-call ``timeout``, stops the run with one
-:class:`~lh_bench.harness.evaluate.AgentError` line that names the agent, the task, the epoch and the step.
+:class:`~lh_bench.harness.play.AgentError` line that names the agent, the task, the epoch and the step.
 Everything up to the last checkpoint stays on disk and resumable.
 """
 
@@ -59,34 +59,31 @@ from typing import Any
 import numpy as np
 
 from lh_bench.errors import LhBenchError
-from lh_bench.suite import HanabiEngine
+from lh_bench.suite.engine import HanabiEngine
 
-from . import metrics
-from .agent_loading import load_policy
-from .evaluate import AgentError, derive_seed, evaluate_pair, guarded_call, play_games
-from .run_dir import (
-    RunDir,
-    global_rng_states,
-    json_safe,
-    load_checkpoint,
-    save_checkpoint,
-    set_global_rng_states,
-)
+from .agent_loading import load_policy, resolve_factory
+from .checkpoints import KEEP_CHOICES, Checkpointer
+from .evaluate import evaluate_pair
+from .learner import LEARNER_METHODS, is_multi_task
+from .play import AgentError, derive_seed, guarded_call, play_games
+from .pool import POOL_DIR, load_agent, load_pool
+from .results import ResultsContext, SeedState, run_results
+from .run_dir import RunDir, json_safe, set_global_rng_states
 
 TRAIN, WARMUP, FEW_SHOT = 1, 2, 3
 INITIAL_SELF = "initial_self"
-LEARNER_METHODS = ("set_mode", "observe", "train", "begin_task", "end_task", "state_dict", "load_state_dict")
-KEEP_CHOICES = ("all", "task_ends", "last")
-CHECKPOINT_FORMAT = 1
-RESULTS_FORMAT = 1
+
+__all__ = ["KEEP_CHOICES", "ContinualHarness", "RunSettings", "learner_factory", "partner_factory"]
 
 
 @dataclass
 class RunSettings:
-    """What to run. ``agent``: the learner's ``MODULE:CLASS`` (or ``FILE.py:CLASS``) spec."""
+    """What to run. ``agent``: the learner's ``MODULE:CLASS`` (or ``FILE.py:CLASS``) spec; ``spec``: a
+    :class:`~lh_bench.harness.task_spec.TaskSpec`; ``budget``: one of its
+    :class:`~lh_bench.harness.task_spec.Budget`."""
 
-    spec: Any  # lh_bench.harness.task_spec.TaskSpec
-    budget: Any  # lh_bench.harness.task_spec.Budget
+    spec: Any
+    budget: Any
     agent: str
     seeds: Sequence[int]
     device: str = "cpu"
@@ -100,8 +97,8 @@ def learner_factory(agent: str, spec: Any, budget: Any, device: str, extra: Mapp
     """``make(seed) -> learner``: loads ``agent`` with the keywords its constructor accepts.
 
     Offered keywords: ``seed``, ``budget`` (dict), ``budget_name`` (``smoke``/``small``/``paper``), ``config``
-    (``GameConfig``), ``encoding`` (the spec's), ``device``, ``initial`` (the spec's learner: ``{"id": ...,
-    "weights": path or None, "sha256": ...}``) and any ``extra``. A constructor with ``**kwargs`` gets them all.
+    (``GameConfig``), ``encoding`` (the spec's), ``device``, ``initial`` (the spec's learner, see
+    :func:`initial_learner`) and any ``extra``. A constructor with ``**kwargs`` gets them all.
     """
     learner = spec.learner
     offered = {
@@ -110,16 +107,12 @@ def learner_factory(agent: str, spec: Any, budget: Any, device: str, extra: Mapp
         "config": spec.game_config(),
         "encoding": spec.encoding,
         "device": device,
-        "initial": {
-            "id": learner.id,
-            "weights": str(learner.weights) if learner.weights else None,
-            "sha256": learner.sha256,
-        },
+        "initial": initial_learner(learner.id, learner.weights, learner.sha256),
         **dict(extra or {}),
     }
 
     def make(seed: int):
-        kwargs = _accepted(agent, {"seed": int(seed), **offered})
+        kwargs = accepted_keywords(agent, {"seed": int(seed), **offered})
         obj = load_policy(agent, **kwargs)
         missing = [m for m in LEARNER_METHODS if not callable(getattr(obj, m, None))]
         if missing:
@@ -133,18 +126,31 @@ def learner_factory(agent: str, spec: Any, budget: Any, device: str, extra: Mapp
     return make
 
 
-def _accepted(agent: str, offered: dict) -> dict:
-    """The subset of ``offered`` that the factory named by ``agent`` accepts (all of it for ``**kwargs``)."""
-    target, _, attr = agent.rpartition(":")
-    if not target:
-        return {}
-    try:  # resolve the factory the way load_policy does (modules are cached, so it is imported once)
-        from .agent_loading import _import_dotted, _import_file, _is_file_spec
+def initial_learner(learner_id: str | None, weights: Any = None, sha256: str | None = None) -> dict:
+    """The ``initial`` keyword of a learner's constructor: ``{"id", "weights", "sha256", "source"}``.
 
-        module = _import_file(agent, target) if _is_file_spec(target) else _import_dotted(agent, target)
-        factory = getattr(module, attr)
-        params = inspect.signature(factory).parameters
-    except (LhBenchError, AttributeError, TypeError, ValueError):
+    The task's own weights file (``source`` "weights"); else, for a learned pool agent, the pool's file
+    (``source`` "pool"); else no weights, with ``why_fresh`` saying why (a rule agent, an unknown id)."""
+    if weights:
+        return {"id": learner_id, "weights": str(weights), "sha256": sha256, "source": "weights"}
+    out: dict = {"id": learner_id, "weights": None, "sha256": None, "source": None}
+    if learner_id:
+        entry = load_pool().agents.get(learner_id)
+        if entry is not None and entry.kind == "learned":
+            out.update(weights=str(POOL_DIR / entry.weights), sha256=entry.sha256, source="pool")
+        elif entry is not None:
+            kind = f"kind {entry.kind}, method {entry.method}"
+            out["why_fresh"] = f"pool agent {learner_id!r} is not a learned network ({kind})"
+        else:
+            out["why_fresh"] = f"{learner_id!r} is not a pool id"
+    return out
+
+
+def accepted_keywords(agent: str, offered: dict) -> dict:
+    """The subset of ``offered`` that the factory named by ``agent`` accepts (all of it for ``**kwargs``)."""
+    try:
+        params = inspect.signature(resolve_factory(agent)).parameters
+    except (LhBenchError, TypeError, ValueError):
         return {}  # load_policy will report the problem
     if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
         return offered
@@ -158,7 +164,7 @@ def partner_factory(device: str = "cpu") -> Callable[[str], Any]:
         if ":" in agent_id:
             return load_policy(agent_id)
         try:
-            return load_policy(agent_id, device=device)
+            return load_agent(agent_id, device=device)
         except LhBenchError as exc:
             raise LhBenchError(f"partner {agent_id!r} cannot be built: {exc}", 2) from exc
 
@@ -166,13 +172,8 @@ def partner_factory(device: str = "cpu") -> Callable[[str], Any]:
 
 
 def agent_groups(ids: Sequence[str]) -> dict[str, str | None]:
-    """id -> the pool's family of that agent (None when unknown / no pool)."""
-    try:
-        from lh_bench.suite.pool import load_pool
-
-        groups = load_pool().groups("family")
-    except Exception:
-        groups = {}
+    """id -> the pool's family of that agent (None for ids that are not in the pool)."""
+    groups = load_pool().groups("family")
     return {i: groups.get(i) for i in ids}
 
 
@@ -191,12 +192,11 @@ class ContinualHarness:
         make_learner: Callable[[int], Any] | None = None,
         make_partner: Callable[[str], Any] | None = None,
     ):
-        if settings.keep_checkpoints not in KEEP_CHOICES:
-            raise LhBenchError(f"keep_checkpoints must be one of {', '.join(KEEP_CHOICES)}", 2)
         self.s = settings
         self.spec, self.budget = settings.spec, settings.budget
-        self.cfg = self.spec.game_config()
+        self.game = self.spec.game_config()
         self.dir = run_dir
+        self.checkpointer = Checkpointer(run_dir, settings.keep_checkpoints)
         self.on_event = on_event
         self.make_learner = make_learner or learner_factory(
             settings.agent, self.spec, self.budget, settings.device, settings.learner_kwargs
@@ -209,8 +209,20 @@ class ContinualHarness:
         self.timeout = settings.timeout
         self._agents: dict[str, Any] = {}
         self._engines: dict[int, HanabiEngine] = {}
-        self._finished: dict[int, dict] = {}
-        self.groups = agent_groups(self.partner_ids + self.held_out_ids + [self.spec.learner.id or ""])
+        self._finished: dict[int, SeedState] = {}
+        self.results_context = ResultsContext(
+            task={"id": self.spec.id, "version": self.spec.version, "source_sha256": self.spec.source_sha256},
+            agent=settings.agent,
+            budget={"name": self.budget.name, **self.budget.as_dict()},
+            seeds=tuple(int(s) for s in settings.seeds),
+            partners=tuple(self.partner_ids),
+            eval_agents=tuple(self.eval_ids),
+            held_out=tuple(self.held_out_ids),
+            eval={"games": self.budget.eval_games, "seed": self.spec.seeds.eval},
+            few_shot=bool(self.spec.evaluation.few_shot),
+            learner_id=self.spec.learner.id,
+            groups=agent_groups(self.partner_ids + self.held_out_ids + [self.spec.learner.id or ""]),
+        )
 
     # -------------------------------------------------------------- public
     def run(self, resume: bool = False) -> dict:
@@ -222,104 +234,88 @@ class ContinualHarness:
         self._event({"event": "run_end", "complete": True})
         return results
 
+    def results(self, states: Sequence[SeedState]) -> dict:
+        """The results dict of these seed states (:func:`lh_bench.harness.results.run_results`)."""
+        return run_results(self.results_context, states)
+
+    def results_partial(self, state: SeedState) -> dict:
+        """results.json while seed ``state.seed`` is running (earlier seeds as they finished)."""
+        done = [self._finished[int(s)] for s in self.s.seeds if int(s) in self._finished and int(s) != state.seed]
+        return self.results(done + [state])
+
     # -------------------------------------------------------------- one seed
-    def _run_seed(self, index: int, seed: int, resume: bool) -> dict:
-        latest = self.dir.latest_checkpoint(seed) if resume else None
+    def _run_seed(self, index: int, seed: int, resume: bool) -> SeedState:
+        """1. build the learner and its frozen initial self, evaluate them (or resume from the latest
+        checkpoint); 2. train task after task (:meth:`_train`)."""
+        latest = self.checkpointer.latest(seed) if resume else None
         if latest is not None:
-            ck = load_checkpoint(latest)
-            state = ck["harness"]
-            if state.get("complete"):
+            path, ck = latest
+            state = SeedState.from_dict(ck["harness"])
+            if state.complete:
                 return state
             self.dir.events.truncate(int(ck["events_offset"]))
             self.seed = seed
-            self._event({"event": "resume", "checkpoint": latest.name})
+            self._event({"event": "resume", "checkpoint": path.name})
             self.learner = self.make_learner(seed)
             self._call(self.learner.load_state_dict, "load_state_dict", "resume", ck["learner"])
-            initial_sd = load_checkpoint(self.dir.checkpoint_path(seed, None))["learner"]
-            self.initial = self._restore(seed, initial_sd, "resume")
+            self.initial = self._restore(seed, self.checkpointer.initial(seed), "resume")
             set_global_rng_states(ck["rng"])  # last: building the learners above may draw from them
             del ck
         else:
             if resume:
-                self.dir.events.truncate(self._seed_start_offset(index))
+                self.dir.events.truncate(self.checkpointer.seed_start_offset(self.s.seeds, index))
             self.seed = seed
             self._event({"event": "seed_start", "seed": seed, "index": index})
-            random.seed(seed)
-            np.random.seed(seed % 2**32)  # noqa: NPY002 - the legacy global generator, for learners that use it
-            try:
-                import torch
-
-                torch.manual_seed(seed)
-            except ImportError:  # pragma: no cover - torch is a dependency
-                pass
+            _seed_global_generators(seed)
             self.learner = self.make_learner(seed)
             self._record_learner_init(seed)
             initial_sd = self._state_dict(self.learner, "initialisation")
-            save_checkpoint(self.dir.checkpoint_path(seed, None), {"format": CHECKPOINT_FORMAT, "learner": initial_sd})
+            self.checkpointer.save_initial(seed, initial_sd)
             self.initial = self._restore(seed, initial_sd, "initialisation")
-            state = self._new_state(seed)
+            state = SeedState(seed=seed)
             self._before(state, initial_sd)
         self._train(state)
         return state
 
-    def _seed_start_offset(self, index: int) -> int:
-        """Events-log length when seed ``index`` started: the previous seed's final checkpoint, or 0."""
-        if index == 0:
-            return 0
-        prev = self.dir.latest_checkpoint(int(self.s.seeds[index - 1]))
-        return int(load_checkpoint(prev)["events_offset"]) if prev is not None else 0
-
-    def _new_state(self, seed: int) -> dict:
-        return {
-            "seed": seed,
-            "complete": False,
-            "next_task": 0,
-            "next_epoch": 0,
-            "counter": 0,
-            "checkpoints": [],
-            "zero_shot": {"mean": [], "sem": [], "perfect_rate": []},
-            "few_shot": {"mean": [], "sem": [], "perfect_rate": []},
-            "before": None,
-            "held_out": {"before": None, "end_of_task": []},
-            "sp": {"before": None, "after": None},
-            "train": [],
-        }
-
-    # -------------------------------------------------------------- phases
-    def _before(self, state: dict, initial_sd: dict) -> None:
+    def _before(self, state: SeedState, initial_sd: dict) -> None:
+        """Evaluate the initial learner against every partner, its initial self (= SP) and the held-out agents."""
         ctx = "before training"
         self._event({"event": "phase", "phase": "before"})
         clone = self._restore(self.seed, initial_sd, ctx)
-        state["before"] = self._eval_row(clone, self.eval_ids, ctx)
-        state["held_out"]["before"] = self._eval_row(clone, self.held_out_ids, ctx) if self.held_out_ids else None
-        state["sp"]["before"] = state["before"]["mean"][-1]  # the initial learner with its frozen copy
+        state.before = self._eval_row(clone, self.eval_ids, ctx)
+        state.held_out["before"] = self._eval_row(clone, self.held_out_ids, ctx) if self.held_out_ids else None
+        state.sp["before"] = state.before["mean"][-1]  # the initial learner with its frozen copy
         self._checkpoint(state, "before", initial_sd)
 
-    def _train(self, state: dict) -> None:
+    def _train(self, state: SeedState) -> None:
+        """For task k: ``begin_task``, warm-up games, then the epochs; after epoch 1, every ``eval_every`` epochs
+        and after the last (preceded by ``end_task``) evaluate and checkpoint."""
         E = self.budget.epochs_per_task
-        for k in range(state["next_task"], len(self.partner_ids)):
+        for k in range(state.next_task, len(self.partner_ids)):
             pid = self.partner_ids[k]
             partner = self._agent(pid)
-            if state["next_epoch"] == 0:
+            if state.next_epoch == 0:
                 self._event({"event": "task_start", "task": k, "partner": pid})
                 self._call(self.learner.begin_task, "begin_task", self._ctx(k), k, pid)
                 self._warm_up(k, pid, partner)
-            for e in range(state["next_epoch"], E):
+            for e in range(state.next_epoch, E):
                 self._epoch(state, k, e, pid, partner)
                 last = e == E - 1
                 if e == 0 or (e + 1) % self.budget.eval_every == 0 or last:
                     if last:
                         self._call(self.learner.end_task, "end_task", self._ctx(k, e), k, pid)
                     sd = self._evaluate(state, k, e, end_of_task=last)
-                    state["next_task"], state["next_epoch"] = (k + 1, 0) if last else (k, e + 1)
-                    state["complete"] = last and k == len(self.partner_ids) - 1
+                    state.next_task, state.next_epoch = (k + 1, 0) if last else (k, e + 1)
+                    state.complete = last and k == len(self.partner_ids) - 1
                     self._checkpoint(state, "task_end" if last else "eval", sd)
-        state["complete"] = True
+        state.complete = True
 
     def _warm_up(self, k: int, pid: str, partner: Any) -> None:
+        """``burn_in`` games with the task's partner before its first update (a multi-task learner: once, before
+        the first task, ``burn_in`` games with every partner; seeds tagged by partner)."""
         B = self.budget.num_envs
         n = math.ceil(self.budget.burn_in / B)
-        if self._multi_task():  # once, before the first task, with every partner (seeds tagged by partner)
+        if is_multi_task(self.learner):
             ids = self.partner_ids if k == 0 else []
             for j, qid in enumerate(ids):
                 for i in range(n):
@@ -332,30 +328,12 @@ class ContinualHarness:
                              f"warm-up batch {i + 1}/{n}")  # fmt: skip
         self._event({"event": "warm_up", "task": k, "games": n * B})
 
-    def _multi_task(self) -> bool:
-        """A learner with ``multi_task = True`` (e.g. the MTL baseline) trains with every partner in every epoch:
-        the epoch's ``num_envs`` games are split evenly among the partners (the first ``num_envs % N`` get one
-        more; partner j's games from ``(TRAIN, s, k, e, j)``), and it warms up once, before the first task, with
-        ``burn_in`` games per partner. Tasks, evaluations and checkpoints are unchanged."""
-        return bool(getattr(self.learner, "multi_task", False))
-
-    def _record_learner_init(self, seed: int) -> None:
-        """The learner's optional ``init_info`` (a JSON-able dict, e.g. where its weights came from) goes into
-        the events log and the run manifest (``learner_init`` by seed)."""
-        info = getattr(self.learner, "init_info", None)
-        if not isinstance(info, Mapping):
-            return
-        info = json_safe(dict(info))
-        self._event({"event": "learner_init", "info": info})
-        if self.dir.manifest_path.exists():
-            manifest = self.dir.read_manifest()
-            manifest.setdefault("learner_init", {})[str(seed)] = info
-            self.dir.write_manifest(manifest)
-
-    def _epoch(self, state: dict, k: int, e: int, pid: str, partner: Any) -> None:
+    def _epoch(self, state: SeedState, k: int, e: int, pid: str, partner: Any) -> None:
+        """``num_envs`` training games (a multi-task learner: split evenly among the partners, the first
+        ``num_envs % N`` one more, partner j's from ``(TRAIN, s, k, e, j)``), then ``train(updates_per_epoch)``."""
         t0 = time.perf_counter()
         ctx = f"{self._ctx(k, e)}, training"
-        if self._multi_task():
+        if is_multi_task(self.learner):
             N = len(self.partner_ids)
             base, extra = divmod(self.budget.num_envs, N)
             parts = []
@@ -371,29 +349,17 @@ class ContinualHarness:
                                       derive_seed(TRAIN, self.seed, k, e), ctx)  # fmt: skip
         diag = self._call(self.learner.train, "train", ctx, self.budget.updates_per_epoch)
         diag = _diagnostics(self.name, ctx, diag)
-        state["train"].append({"task": k, "epoch": e + 1, "score": float(scores.mean()), **diag})
+        state.train.append({"task": k, "epoch": e + 1, "score": float(scores.mean()), **diag})
         self._event(
             {"event": "epoch", "task": k, "epoch": e + 1, "epochs": self.budget.epochs_per_task,
              "train_score": float(scores.mean()), "diagnostics": diag, "seconds": time.perf_counter() - t0}
         )  # fmt: skip
 
-    def _play_train(self, learner: Any, partner: Any, pid: str, B: int, seed: int, ctx: str) -> np.ndarray:
-        rng = np.random.default_rng(seed)
-        deals = rng.integers(0, 2**63 - 1, size=B, dtype=np.int64).astype(np.uint64)
-        seat0 = rng.integers(0, 2, size=B, dtype=np.int64)
-        self._call(learner.set_mode, "set_mode", ctx, "train")
-        if hasattr(partner, "set_mode"):
-            guarded_call(pid, ctx, "set_mode", partner.set_mode, "eval", timeout=self._limit(pid))
-        seeds = [derive_seed(seed, 0), derive_seed(seed, 1)]
-        return play_games(
-            self._engine(B), (learner, partner), (self.name, pid), deals, seat0, seeds,
-            learner_role=0, where=ctx, timeout=(self.timeout, self._limit(pid)),
-        )  # fmt: skip
-
-    def _evaluate(self, state: dict, k: int, e: int, end_of_task: bool) -> dict:
-        """Evaluate the learner's current state (recorded in ``state``); returns that ``state_dict``."""
+    def _evaluate(self, state: SeedState, k: int, e: int, end_of_task: bool) -> dict:
+        """Zero-shot and few-shot rows of the learner's current state (plus the held-out agents at a task's end
+        and SP after the last task); returns that ``state_dict``."""
         t0 = time.perf_counter()
-        c = state["counter"] + 1
+        c = state.counter + 1
         ctx = f"{self._ctx(k, e)}, evaluation"
         sd = self._state_dict(self.learner, ctx)
         clone = self._restore(self.seed, sd, ctx)
@@ -401,31 +367,33 @@ class ContinualHarness:
         if self.spec.evaluation.zero_shot:
             zs = self._eval_row(clone, self.eval_ids, f"{ctx} (zero-shot)")
             for key in zs:
-                state["zero_shot"][key].append(zs[key])
+                state.zero_shot[key].append(zs[key])
         if self.spec.evaluation.few_shot:
             fs = self._few_shot_row(sd, c, f"{ctx} (few-shot)")
             for key in fs:
-                state["few_shot"][key].append(fs[key])
+                state.few_shot[key].append(fs[key])
         E = self.budget.epochs_per_task
-        state["checkpoints"].append(
+        state.checkpoints.append(
             {"index": c, "task": k, "partner": self.partner_ids[k], "epoch": e + 1, "global_epoch": k * E + e + 1,
              "end_of_task": end_of_task}
         )  # fmt: skip
         if end_of_task and self.held_out_ids:
             row = self._eval_row(clone, self.held_out_ids, f"{ctx} (held-out)")
-            state["held_out"]["end_of_task"].append({"task": k, **row})
+            state.held_out["end_of_task"].append({"task": k, **row})
         if end_of_task and k == len(self.partner_ids) - 1:
             other = self._restore(self.seed, sd, ctx)
             r = self._pair(clone, other, self.name, f"{ctx} (self-play)")
-            state["sp"]["after"] = r["mean"]
+            state.sp["after"] = r["mean"]
         self._event(
             {"event": "evaluation", "task": k, "epoch": e + 1, "checkpoint": c, "zero_shot": zs and zs["mean"],
-             "few_shot": state["few_shot"]["mean"][-1] if self.spec.evaluation.few_shot else None,
+             "few_shot": state.few_shot["mean"][-1] if self.spec.evaluation.few_shot else None,
              "agents": self.eval_ids, "seconds": time.perf_counter() - t0}
         )  # fmt: skip
         return sd
 
     def _few_shot_row(self, sd: dict, c: int, ctx: str) -> dict:
+        """For each evaluation agent: a copy of the learner (``begin_few_shot`` if it has one) plays
+        ``few_shot_burn_in`` games with it, trains ``few_shot_updates`` updates, is evaluated and discarded."""
         out = {"mean": [], "sem": [], "perfect_rate": []}
         B = min(self.budget.num_envs, self.budget.few_shot_burn_in)
         n = math.ceil(self.budget.few_shot_burn_in / B)
@@ -444,6 +412,25 @@ class ContinualHarness:
                 out[key].append(r[key])
         return out
 
+    def _checkpoint(self, state: SeedState, kind: str, learner_sd: dict) -> None:
+        """Checkpoint (:class:`~lh_bench.harness.checkpoints.Checkpointer`), then results.json."""
+        self.checkpointer.save(state, kind, learner_sd, self._event)
+        self.dir.write_results(self.results_partial(state))
+
+    # -------------------------------------------------------------- games
+    def _play_train(self, learner: Any, partner: Any, pid: str, B: int, seed: int, ctx: str) -> np.ndarray:
+        rng = np.random.default_rng(seed)
+        deals = rng.integers(0, 2**63 - 1, size=B, dtype=np.int64).astype(np.uint64)
+        seat0 = rng.integers(0, 2, size=B, dtype=np.int64)
+        self._call(learner.set_mode, "set_mode", ctx, "train")
+        if hasattr(partner, "set_mode"):
+            guarded_call(pid, ctx, "set_mode", partner.set_mode, "eval", timeout=self._limit(pid))
+        seeds = [derive_seed(seed, 0), derive_seed(seed, 1)]
+        return play_games(
+            self._engine(B), (learner, partner), (self.name, pid), deals, seat0, seeds,
+            learner_role=0, where=ctx, timeout=(self.timeout, self._limit(pid)),
+        )  # fmt: skip
+
     def _eval_row(self, clone: Any, ids: Sequence[str], ctx: str) -> dict:
         out = {"mean": [], "sem": [], "perfect_rate": []}
         for aid in ids:
@@ -455,7 +442,7 @@ class ContinualHarness:
 
     def _pair(self, learner: Any, partner: Any, pid: str, ctx: str) -> dict:
         return evaluate_pair(
-            learner, partner, self.budget.eval_games, self.spec.seeds.eval, self.cfg,
+            learner, partner, self.budget.eval_games, self.spec.seeds.eval, self.game,
             names=(self.name, pid), timeout=(self.timeout, self._limit(pid)), where=ctx,
         )  # fmt: skip
 
@@ -463,38 +450,20 @@ class ContinualHarness:
         """The per-call timeout applies to the learner's code: the learner and its copies, not pool partners."""
         return self.timeout if agent_id in (INITIAL_SELF, self.name) else None
 
-    # -------------------------------------------------------------- checkpoints
-    def _checkpoint(self, state: dict, kind: str, learner_sd: dict) -> None:
-        """Write checkpoint ``state["counter"]`` (0 before training, then 1, 2, ...) and results.json."""
-        index = state["counter"] if kind == "before" else state["counter"] + 1
-        state["counter"] = index
-        path = self.dir.checkpoint_path(self.seed, index)
-        self._event({"event": "checkpoint", "kind": kind, "checkpoint": index, "file": path.name})
-        payload = {
-            "format": CHECKPOINT_FORMAT,
-            "seed": self.seed,
-            "index": index,
-            "kind": kind,
-            "learner": learner_sd,
-            "harness": copy.deepcopy(state),
-            "rng": global_rng_states(),
-            "events_offset": self.dir.events.offset(),
-        }
-        save_checkpoint(path, payload)
-        self._prune(state, path)
-        self.dir.write_results(self.results_partial(state))
-
-    def _prune(self, state: dict, latest) -> None:
-        keep_mode = self.s.keep_checkpoints
-        if keep_mode == "all":
-            return
-        keep = {latest}
-        if keep_mode == "task_ends":
-            keep |= {self.dir.checkpoint_path(self.seed, 0)}
-            keep |= {self.dir.checkpoint_path(self.seed, c["index"]) for c in state["checkpoints"] if c["end_of_task"]}
-        self.dir.prune(self.seed, keep)
-
     # -------------------------------------------------------------- helpers
+    def _record_learner_init(self, seed: int) -> None:
+        """The learner's optional ``init_info`` (a JSON-able dict, e.g. where its weights came from) goes into
+        the events log and the run manifest (``learner_init`` by seed)."""
+        info = getattr(self.learner, "init_info", None)
+        if not isinstance(info, Mapping):
+            return
+        info = json_safe(dict(info))
+        self._event({"event": "learner_init", "info": info})
+        if self.dir.manifest_path.exists():
+            manifest = self.dir.read_manifest()
+            manifest.setdefault("learner_init", {})[str(seed)] = info
+            self.dir.write_manifest(manifest)
+
     def _ctx(self, k: int, e: int | None = None) -> str:
         out = f"seed {self.seed}, task {k + 1}/{len(self.partner_ids)} (partner {self.partner_ids[k]})"
         return out if e is None else f"{out}, epoch {e + 1}/{self.budget.epochs_per_task}"
@@ -521,7 +490,7 @@ class ContinualHarness:
 
     def _engine(self, B: int) -> HanabiEngine:
         if B not in self._engines:
-            self._engines[B] = HanabiEngine(self.cfg, batch=B)
+            self._engines[B] = HanabiEngine(self.game, batch=B)
         return self._engines[B]
 
     def _event(self, event: dict) -> None:
@@ -530,92 +499,19 @@ class ContinualHarness:
         if self.on_event is not None:
             self.on_event(event)
 
-    # -------------------------------------------------------------- results
-    def results_partial(self, state: dict) -> dict:
-        """results.json while seed ``state['seed']`` is running (earlier seeds read from their checkpoints)."""
-        done = [self._finished[int(s)] for s in self.s.seeds if int(s) in self._finished and int(s) != state["seed"]]
-        return self.results(done + [state])
 
-    def results(self, states: Sequence[dict]) -> dict:
-        per_seed = [self.seed_results(st) for st in states]
-        complete = [r for r in per_seed if r["complete"]]
-        return {
-            "format": RESULTS_FORMAT,
-            "status": "complete" if len(complete) == len(self.s.seeds) else "running",
-            "task": {"id": self.spec.id, "version": self.spec.version, "source_sha256": self.spec.source_sha256},
-            "agent": self.s.agent,
-            "budget": {"name": self.budget.name, **self.budget.as_dict()},
-            "seeds": [int(s) for s in self.s.seeds],
-            "scale": metrics.MAX_SCORE,
-            "partners": self.partner_ids,
-            "eval_agents": self.eval_ids,
-            "held_out": self.held_out_ids,
-            "eval": {"games": self.budget.eval_games, "seed": self.spec.seeds.eval},
-            "per_seed": per_seed,
-            "aggregate": aggregate(complete),
-        }
+def _seed_global_generators(seed: int) -> None:
+    """Python's, NumPy's legacy and torch's global generators from the training seed (for learners that use them)."""
+    random.seed(seed)
+    np.random.seed(seed % 2**32)  # noqa: NPY002 - the legacy global generator, for learners that use it
+    try:
+        import torch
 
-    def seed_results(self, st: dict) -> dict:
-        """Scores and metrics of one seed's harness state (metrics divided by 25)."""
-        ck = st["checkpoints"]
-        task_of = np.array([c["task"] for c in ck], dtype=np.int64)
-        out: dict[str, Any] = {
-            "seed": st["seed"],
-            "complete": bool(st["complete"]),
-            "checkpoints": ck,
-            "before": st["before"],
-            "zero_shot": {**st["zero_shot"], "metrics": _online(st["zero_shot"]["mean"], task_of)},
-            "few_shot": None,
-            "held_out": st["held_out"],
-            "train": st["train"],
-        }
-        if self.spec.evaluation.few_shot:
-            out["few_shot"] = {**st["few_shot"], "metrics": _online(st["few_shot"]["mean"], task_of)}
-        out["gis"] = self._gis(st)
-        out["learner_cp"] = self._learner_cp(st)
-        out["final"] = _final(out)
-        return out
-
-    def _gis(self, st: dict) -> dict | None:
-        ho = st["held_out"]
-        if not self.held_out_ids or ho["before"] is None:
-            return None
-        m = [float(np.mean(ho["before"]["mean"]))] + [float(np.mean(r["mean"])) for r in ho["end_of_task"]]
-        return {
-            "held_out_mean": m,
-            "intended": metrics.gis(m, "intended").tolist(),
-            "full_convolution": metrics.gis(m, "full_convolution").tolist(),
-        }
-
-    def _learner_cp(self, st: dict) -> dict:
-        group = self.groups.get(self.spec.learner.id or "")
-        out = {"group": group}
-        for when in ("before", "after"):
-            if when == "before":
-                zs = st["before"]["mean"][:-1] if st["before"] else None
-                ho = st["held_out"]["before"]["mean"] if st["held_out"]["before"] else None
-            else:
-                last_task = len(self.partner_ids) - 1
-                ends = [r for r in st["held_out"]["end_of_task"] if r["task"] == last_task]
-                zs = st["zero_shot"]["mean"][-1][:-1] if st["complete"] and st["zero_shot"]["mean"] else None
-                ho = ends[-1]["mean"] if ends else None
-            sp = st["sp"][when]
-            scores, same = [], []
-            if zs is not None:
-                scores += list(zs)
-                same += [group is not None and self.groups.get(p) == group for p in self.partner_ids]
-            if ho is not None:
-                scores += list(ho)
-                same += [group is not None and self.groups.get(h) == group for h in self.held_out_ids]
-            out[when] = {
-                "sp": None if sp is None else metrics.self_play_score(sp, metrics.MAX_SCORE),
-                "intra_cp": metrics.intra_cp(scores, same, metrics.MAX_SCORE) if scores else None,
-                "inter_cp": metrics.inter_cp(ho, metrics.MAX_SCORE) if ho is not None else None,
-            }
-        return json_safe(out)
+        torch.manual_seed(seed)
+    except ImportError:  # pragma: no cover - torch is a dependency
+        pass
 
 
-# ------------------------------------------------------------------------------------------ results helpers
 def _diagnostics(agent: str, ctx: str, diag: Any) -> dict:
     if diag is None:
         return {}
@@ -628,54 +524,3 @@ def _diagnostics(agent: str, ctx: str, diag: Any) -> dict:
         except (TypeError, ValueError):
             continue
     return out
-
-
-def _online(rows: list, task_of: np.ndarray) -> dict:
-    """A/F/FT/current per checkpoint, /25, for a score matrix given as rows (None entries when undefined)."""
-    if not rows:
-        return {"current": [], "A": [], "F": [], "F_end_of_task": [], "FT": []}
-    a = np.asarray(rows, dtype=np.float64)
-    out = metrics.online_metrics(a, task_of, "running_max", metrics.MAX_SCORE)
-    out["F_end_of_task"] = metrics.forgetting(a, task_of, "end_of_task", metrics.MAX_SCORE)
-    return json_safe({k: out[k] for k in ("current", "A", "F", "F_end_of_task", "FT")})
-
-
-FINAL_KEYS = ("A", "F", "F_end_of_task", "FT", "current")
-
-
-def _final(seed_res: dict) -> dict:
-    """Last-checkpoint values of the online metrics (zero- and few-shot), GIS of the last task, learner CP."""
-    out: dict[str, Any] = {}
-    for mode in ("zero_shot", "few_shot"):
-        block = seed_res.get(mode)
-        if block is None:
-            continue
-        for key in FINAL_KEYS:
-            vals = block["metrics"][key]
-            out[f"{mode}.{key}"] = vals[-1] if vals else None
-    gis = seed_res.get("gis")
-    out["gis.intended"] = gis["intended"][-1] if gis and gis["intended"] else None
-    out["gis.full_convolution"] = gis["full_convolution"][-1] if gis and gis["full_convolution"] else None
-    for when in ("before", "after"):
-        for key in ("sp", "intra_cp", "inter_cp"):
-            out[f"learner_cp.{when}.{key}"] = seed_res["learner_cp"][when][key]
-    return out
-
-
-def aggregate(per_seed: Sequence[dict]) -> dict:
-    """Across-seed mean and 95% bootstrap CI (seeded) of every final value, and of the GIS curve."""
-    if not per_seed:
-        return {"seeds": 0, "final": {}, "gis_intended": None}
-    final = {}
-    for key in per_seed[0]["final"]:
-        vals = [r["final"][key] for r in per_seed]
-        if any(v is None for v in vals):
-            final[key] = {"values": vals, "mean": None, "ci_low": None, "ci_high": None}
-            continue
-        mean, lo, hi = metrics.bootstrap_ci(vals, seed=0)
-        final[key] = {"values": vals, "mean": mean, "ci_low": lo, "ci_high": hi}
-    gis = None
-    if all(r["gis"] is not None for r in per_seed):
-        curves = np.array([r["gis"]["intended"] for r in per_seed], dtype=np.float64)
-        gis = {k: v.tolist() for k, v in metrics.across_seeds(curves, seed=0).items()}
-    return json_safe({"seeds": len(per_seed), "final": final, "gis_intended": gis})

@@ -1,284 +1,26 @@
-"""Play two policies against each other on the batched engine: the game loop of evaluation and training.
+"""Greedy evaluation of a pair of policies on fixed deals: the paper's pair evaluation.
 
-:func:`evaluate_pair` is the paper's pair evaluation (original-code.md section 4.1): greedy play (``set_mode
-("eval")`` where the policy has it) over ``games`` fixed deals, seats randomised per game, the same deals and
-seats for every pair that uses the same ``seed``. It returns ``{"mean", "sem", "perfect_rate", "scores"}`` with
-``sem = std(ddof=0) / sqrt(games)`` as ``eval.py``.
-
-:func:`play_games` is the shared loop (2 players). B games, two *roles* (policy 0 and policy 1); ``seat0`` int[B]
-is the seat role 0 takes in each game (role 1 takes the other). Every step, each role's policy is called for its
-seat in all B games (finished games and seats not on turn must answer the no-op), fed its own encoding:
-
-- ``"hle"``: ``engine.encode_hle()`` uint8[B, 658];
-- ``"sad"``: :func:`lh_bench.suite.observe.encode_sad` float32[B, 783];
-- ``"sad_greedy"``: float32[B, 838], ``sad`` plus the SAD section: the greedy move of the seat that moved at
-  the previous step (its ``greedy_action()`` if it has one, else its action), zeros on a game's first step.
-
-Every returned action is validated (shape (B,), integer dtype, no NaN, legal under the mask, which also covers
-"the no-op when not on turn") and a violation raises :class:`AgentError` naming the agent, the game and the
-step; so does an exception inside the policy and (with ``timeout``) a call that takes longer than ``timeout``
-seconds. Timeouts use ``SIGALRM`` and only work in the main thread of the process; a hang inside compiled code
-that never returns to the interpreter cannot be interrupted.
-
-Seeds: :func:`derive_seed` maps a tuple of non-negative integers to a seed in ``[0, 2**63)`` (NumPy's
-``SeedSequence``), so every random choice of the harness is a function of explicit counters.
+:func:`evaluate_pair` (the released code's pair evaluation; docs/paper-protocol.md) plays greedily
+(``set_mode("eval")`` where the policy has it) over ``games`` fixed deals, seats randomised per game, the same deals
+and seats for every pair that uses the same ``seed``. It returns ``{"mean", "sem", "perfect_rate", "scores"}`` with
+``sem = std(ddof=0) / sqrt(games)``. :func:`play_policy_games` plays one batch of given deals (the cross-play
+matrix's pairs with a learned agent). Both run :func:`lh_bench.harness.play.play_games`.
 """
 
 from __future__ import annotations
 
-import signal
-import threading
-import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from lh_bench.errors import LhBenchError
-from lh_bench.suite import GameConfig, HanabiEngine
+from lh_bench.suite.engine import HanabiEngine
+from lh_bench.suite.rules import GameConfig
 
-from .agent_loading import one_line
-from .protocol import ENCODINGS
+from .play import Timeout, derive_seed, guarded_call, play_games, role_timeouts
 
-#: stream tags of derive_seed, one per use (never reuse a tag for another purpose)
+#: the stream tag of evaluation deals in derive_seed (never reuse a tag for another purpose)
 EVAL_STREAM = 0xE7A1
-MAX_STEPS = 1000  # no 2-player game lasts this long; reaching it means the engine never ended a game
-
-
-class AgentError(LhBenchError):
-    """A policy misbehaved (raised, illegal/ill-shaped/NaN action, timed out). One line; exit code 1.
-
-    ``agent`` names the policy, ``where`` the place (e.g. ``"step 12, game 3"``), ``reason`` what happened.
-    Callers add context with :meth:`within`.
-    """
-
-    def __init__(self, agent: str, where: str, reason: str, exit_code: int = 1):
-        self.agent, self.where, self.reason = agent, where, reason
-        super().__init__(f"agent {agent}: {where}: {reason}", exit_code)
-
-    def within(self, context: str) -> AgentError:
-        """The same error with ``context`` (e.g. ``"task 1 (partner piers), epoch 3, training"``) prefixed."""
-        return AgentError(self.agent, f"{context}, {self.where}" if context else self.where, self.reason)
-
-
-class CallTimeout(BaseException):
-    """Raised inside a policy call that ran past its time limit (a BaseException: ``except Exception`` in the
-    policy does not swallow it)."""
-
-
-def derive_seed(*counters: int) -> int:
-    """A seed in [0, 2**63) from non-negative integer counters (deterministic, well mixed)."""
-    state = np.random.SeedSequence([int(c) for c in counters]).generate_state(2, dtype=np.uint32)
-    return int((int(state[0]) << 31) ^ int(state[1])) & ((1 << 63) - 1)
-
-
-def _on_alarm(signum, frame):
-    raise CallTimeout()
-
-
-def guarded_call(agent: str, where: str, what: str, fn: Callable, *args, timeout: float | None = None) -> Any:
-    """``fn(*args)``; any exception (or running past ``timeout`` s) becomes :class:`AgentError`.
-
-    Outside the main thread the call cannot be interrupted; it is then only reported after it returns late.
-    """
-    limited = timeout is not None and timeout > 0
-    use_alarm = limited and threading.current_thread() is threading.main_thread()
-    t0 = time.monotonic()
-    old = signal.signal(signal.SIGALRM, _on_alarm) if use_alarm else None
-    try:
-        try:
-            if use_alarm:
-                signal.setitimer(signal.ITIMER_REAL, float(timeout))
-            result = fn(*args)
-        finally:
-            if use_alarm:
-                signal.setitimer(signal.ITIMER_REAL, 0)
-    except CallTimeout:
-        raise AgentError(agent, where, f"{what} did not return within {timeout:g} s (timeout)") from None
-    except AgentError:
-        raise
-    except Exception as exc:
-        raise AgentError(agent, where, f"{what} raised {one_line(exc)}") from exc
-    finally:
-        if use_alarm:
-            signal.signal(signal.SIGALRM, old)
-    if limited and not use_alarm and time.monotonic() - t0 > timeout:
-        raise AgentError(agent, where, f"{what} took {time.monotonic() - t0:.1f} s (timeout {timeout:g} s)")
-    return result
-
-
-def validate_actions(agent: str, where: str, out: Any, legal: np.ndarray, game_offset: int = 0) -> np.ndarray:
-    """``out`` as int64[B] if every entry is legal under ``legal`` uint8[B, A]; else :class:`AgentError`.
-
-    Games are named ``game_offset + row`` in messages."""
-    B, A = legal.shape
-    try:
-        a = np.asarray(out)
-    except Exception as exc:
-        raise AgentError(agent, where, f"act returned something that is not an array ({one_line(exc)})") from None
-    if a.shape != (B,):
-        raise AgentError(agent, where, f"act returned shape {a.shape}, expected ({B},)")
-    if a.dtype.kind in "fc":
-        nan = np.flatnonzero(np.isnan(a))
-        if nan.size:
-            at = f"{where}, game {game_offset + int(nan[0])}"
-            raise AgentError(agent, at, f"act returned NaN ({nan.size} of {B} games)")
-    if a.dtype.kind not in "iu":
-        raise AgentError(agent, where, f"act returned dtype {a.dtype}, expected integers")
-    a = a.astype(np.int64)
-    in_range = (a >= 0) & (a < A)
-    ok = in_range.copy()
-    ok[in_range] = legal[np.flatnonzero(in_range), a[in_range]] != 0
-    if not ok.all():
-        g = int(np.flatnonzero(~ok)[0])
-        legal_ids = np.flatnonzero(legal[g]).tolist()
-        what = "the no-op is the only legal action" if legal_ids == [A - 1] else f"legal: {legal_ids}"
-        raise AgentError(agent, f"{where}, game {game_offset + g}", f"illegal action {int(a[g])} ({what})")
-    return a
-
-
-class Observer:
-    """Builds each needed encoding of B games: ``obs[enc]`` float32/uint8[B, P, D] (see the module docstring)."""
-
-    def __init__(self, engine: HanabiEngine, encodings: Sequence[str]):
-        unknown = sorted(set(encodings) - set(ENCODINGS))
-        if unknown:
-            raise ValueError(f"unknown encoding(s) {unknown}; expected {', '.join(ENCODINGS)}")
-        self.engine = engine
-        self.cfg = engine.config
-        self.encodings = tuple(dict.fromkeys(encodings))
-        self.needs_greedy = "sad_greedy" in self.encodings
-        B, P = engine.batch, self.cfg.players
-        self._hle = np.empty((B, P, self.cfg.hle_dim), dtype=np.uint8)
-        self._sad = np.empty((B, P, self.cfg.sad_dim), dtype=np.float32)
-        self._tail = np.zeros((B, P, self.cfg.last_action_dim), dtype=np.float32)
-        self._full = np.empty((B, P, self.cfg.sad_dim + self.cfg.last_action_dim), dtype=np.float32)
-        if {"sad", "sad_greedy"} & set(self.encodings):
-            from lh_bench.suite.observe import encode_sad
-
-            self._encode_sad = encode_sad
-
-    def start(self) -> None:
-        """A new batch of games: the greedy section starts as zeros."""
-        self._tail[...] = 0.0
-
-    def observe(self) -> dict[str, np.ndarray]:
-        out: dict[str, np.ndarray] = {}
-        if "hle" in self.encodings:
-            out["hle"] = self.engine.encode_hle(self._hle)
-        if "sad" in self.encodings or "sad_greedy" in self.encodings:
-            self._encode_sad(self.engine, out=self._sad)
-            out["sad"] = self._sad
-            if "sad_greedy" in self.encodings:
-                d = self.cfg.sad_dim
-                self._full[..., :d] = self._sad
-                self._full[..., d:] = self._tail
-                out["sad_greedy"] = self._full
-        return out
-
-    def before_step(self, greedy: np.ndarray) -> None:
-        """sad_greedy: remember the SAD section of the move ``greedy`` int[B] (-1: none) of the seat on turn."""
-        if self.needs_greedy:
-            full = self._encode_sad(self.engine, greedy=greedy)
-            self._tail[...] = full[..., self.cfg.sad_dim :]
-
-
-Timeout = float | None | Sequence[float | None]
-
-
-def role_timeouts(timeout: Timeout) -> tuple[float | None, float | None]:
-    """(role 0, role 1) per-call limits from one limit for both or a pair."""
-    if timeout is None or isinstance(timeout, int | float):
-        return timeout, timeout
-    t = tuple(timeout)
-    if len(t) != 2:
-        raise ValueError("timeout must be a number, None or a pair (one per role)")
-    return t[0], t[1]
-
-
-def seat_rows(seat0: np.ndarray, role: int) -> np.ndarray:
-    """int64[B]: the seat of ``role`` (0 or 1) in each game, given role 0's seats ``seat0`` int[B]."""
-    s = np.asarray(seat0, dtype=np.int64)
-    return s if role == 0 else 1 - s
-
-
-def play_games(
-    engine: HanabiEngine,
-    policies: Sequence[Any],
-    names: Sequence[str],
-    deal_seeds: np.ndarray,
-    seat0: np.ndarray,
-    reset_seeds: Sequence[int],
-    *,
-    learner_role: int | None = None,
-    where: str = "",
-    timeout: Timeout = None,
-    game_offset: int = 0,
-) -> np.ndarray:
-    """Play one game in each of the engine's B rows to the end; return the final scores int64[B].
-
-    ``policies`` / ``names``: the two roles; role r sits in seat ``seat_rows(seat0, r)``. Each policy is reset
-    with ``reset(B, reset_seeds[r])`` first. ``learner_role``: this role's policy also gets ``observe(obs, legal,
-    action, reward, done, first)`` after every step (training). ``where`` prefixes error locations, in which
-    row g is called game ``game_offset + g``. ``timeout``: per-call limit in seconds for both roles, or a pair.
-    """
-    if engine.config.players != 2 or len(policies) != 2:
-        raise ValueError("play_games plays 2-player games between exactly two policies")
-    B = engine.batch
-    rows = np.arange(B)
-    seats = [seat_rows(seat0, 0), seat_rows(seat0, 1)]
-    if seats[0].shape != (B,) or not np.isin(seats[0], (0, 1)).all():
-        raise ValueError(f"seat0 must be int[{B}] of 0/1")
-    pre = f"{where}, " if where else ""
-    limits = role_timeouts(timeout)
-    for r, pol in enumerate(policies):
-        guarded_call(names[r], f"{pre}reset", "reset", pol.reset, B, int(reset_seeds[r]), timeout=limits[r])
-    engine.reset(np.asarray(deal_seeds, dtype=np.uint64))
-    observer = Observer(engine, [pol.encoding for pol in policies])
-    observer.start()
-    noop = engine.config.noop
-    first = np.ones(B, dtype=np.bool_)
-    finished = np.zeros(B, dtype=np.bool_)
-    greedy_of = [getattr(pol, "greedy_action", None) if observer.needs_greedy else None for pol in policies]
-    for step in range(MAX_STEPS):
-        obs = observer.observe()
-        mask = engine.legal_mask()
-        cur = engine.cur_player.astype(np.int64)
-        running = ~finished
-        actions = np.full((B, 2), noop, dtype=np.int64)
-        greedy = np.full(B, -1, dtype=np.int64)
-        seen = None
-        at = f"{pre}step {step}"
-        for r, pol in enumerate(policies):
-            o = obs[pol.encoding][rows, seats[r]]
-            lg = mask[rows, seats[r]]
-            out = guarded_call(names[r], at, "act", pol.act, o, lg, first.copy(), timeout=limits[r])
-            a = validate_actions(names[r], at, out, lg, game_offset)
-            actions[rows, seats[r]] = a
-            if observer.needs_greedy:
-                on_turn = running & (cur == seats[r])
-                g = a
-                if greedy_of[r] is not None:
-                    g = guarded_call(names[r], at, "greedy_action", greedy_of[r], timeout=limits[r])
-                    g = validate_actions(names[r], f"{at} (greedy_action)", g, lg, game_offset)
-                greedy[on_turn] = g[on_turn]
-            if r == learner_role:
-                seen = (o, lg, a)
-        observer.before_step(np.where(greedy == noop, -1, greedy))
-        reward, done = engine.step(actions)
-        newly = done & ~finished
-        reward = np.where(finished, np.float32(0.0), reward).astype(np.float32)
-        if seen is not None:
-            pol = policies[learner_role]
-            guarded_call(
-                names[learner_role], at, "observe", pol.observe, seen[0], seen[1], seen[2], reward, newly.copy(),
-                first.copy(), timeout=limits[learner_role],
-            )  # fmt: skip
-        finished |= newly
-        first[:] = False
-        if finished.all():
-            return engine.score.astype(np.int64).copy()
-    raise RuntimeError(f"{pre}games still running after {MAX_STEPS} steps (engine bug?)")
 
 
 def play_policy_games(
@@ -348,7 +90,9 @@ def evaluate_pair(
     engines: dict[int, HanabiEngine] = {}
     for i, lo in enumerate(range(0, games, size)):
         hi = min(games, lo + size)
-        eng = engines.setdefault(hi - lo, HanabiEngine(cfg, batch=hi - lo))
+        if hi - lo not in engines:
+            engines[hi - lo] = HanabiEngine(cfg, batch=hi - lo)
+        eng = engines[hi - lo]
         seeds = [derive_seed(EVAL_STREAM, seed, i, 0), derive_seed(EVAL_STREAM, seed, i, 1)]
         scores[lo:hi] = play_games(
             eng, (policy_a, policy_b), names, deals[lo:hi], seat_a[lo:hi], seeds,

@@ -35,8 +35,8 @@ import numpy as np
 from lh_bench.suite import GameConfig, HanabiEngine
 from lh_bench.suite.rules import COLOR_CHARS, NUM_COLORS, OUT_OF_LIFE_TOKENS
 
-from .evaluate import EVAL_STREAM, derive_seed, eval_deals, guarded_call
-from .trace import play_traced
+from .evaluate import EVAL_STREAM, eval_deals
+from .play import derive_seed, guarded_call, play_games
 
 
 def move_labels(cfg: GameConfig) -> list[str]:
@@ -68,7 +68,7 @@ class _Stats:
         self.last = np.full(self.seat.shape, -1, dtype=np.int64)  # previous move uid in each game
         self.played = np.zeros(self.seat.shape, dtype=np.bool_)  # the agent played at this step
 
-    def before(self, engine: HanabiEngine, actions: np.ndarray, running: np.ndarray) -> None:
+    def before_step(self, engine: HanabiEngine, actions: np.ndarray, running: np.ndarray) -> None:
         s, h = engine.state, self.cfg.hand_size
         rows = np.arange(len(running))
         cur = s.cur.astype(np.int64)
@@ -105,7 +105,7 @@ class _Stats:
                     self.newest_plays += int(slot == max(touched))
         self.last = np.where(running, move, self.last)
 
-    def after(self, engine: HanabiEngine, actions: np.ndarray, running: np.ndarray) -> None:
+    def after_step(self, engine: HanabiEngine, actions: np.ndarray, running: np.ndarray) -> None:
         s = engine.state
         self.misplays += int((self.played & (s.la_type == 0) & (s.la_scored == 0)).sum())
 
@@ -130,7 +130,7 @@ def inspect_agent(
     Returns ``{"agent", "partner", "games", "seed", "fingerprint": {...}, "action_matrix": {"labels": [M],
     "counts": int64[M, M], "probabilities": float64[M, M]}, "scores": int64[games]}``.
     """
-    from .agent_loading import load_policy
+    from .pool import load_agent
 
     if games < 1:
         raise ValueError(f"games must be >= 1, got {games}")
@@ -140,7 +140,7 @@ def inspect_agent(
     agent_name, partner_name = names
     if isinstance(agent, str):
         agent_name = agent
-        pol_a = load_policy(agent)
+        pol_a = load_agent(agent)
     else:
         pol_a = agent
     if partner is None:
@@ -149,7 +149,7 @@ def inspect_agent(
         partner, partner_name = agent, agent
     if isinstance(partner, str):
         partner_name = partner
-        pol_b = load_policy(partner)
+        pol_b = load_agent(partner)
     else:
         pol_b = partner
     if pol_a is pol_b:
@@ -166,12 +166,14 @@ def inspect_agent(
     engines: dict[int, HanabiEngine] = {}
     for i, lo in enumerate(range(0, games, size)):
         hi = min(games, lo + size)
-        eng = engines.setdefault(hi - lo, HanabiEngine(cfg, batch=hi - lo))
+        if hi - lo not in engines:
+            engines[hi - lo] = HanabiEngine(cfg, batch=hi - lo)
+        eng = engines[hi - lo]
         seeds = [derive_seed(EVAL_STREAM, seed, i, 0), derive_seed(EVAL_STREAM, seed, i, 1)]
         stats.start(seat_a[lo:hi])
-        scores[lo:hi] = play_traced(
-            eng, (pol_a, pol_b), (agent_name, partner_name), deals[lo:hi], seat_a[lo:hi], seeds, stats,
-            where="inspect", game_offset=lo,
+        scores[lo:hi] = play_games(
+            eng, (pol_a, pol_b), (agent_name, partner_name), deals[lo:hi], seat_a[lo:hi], seeds,
+            hooks=[stats], where="inspect", game_offset=lo,
         )  # fmt: skip
         bombs += int((eng.status == OUT_OF_LIFE_TOKENS).sum())
         moves += int(eng.state.moves.sum())

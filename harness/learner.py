@@ -17,10 +17,16 @@ Evaluation uses ``set_mode("eval")`` (greedy, no exploration) and must not chang
 (weights, optimiser, replay, RNG states, counters): the harness uses them for checkpoints and for the
 few-shot copies it trains and throws away. ``state_dict`` returns tensors, arrays, numbers, strings, lists
 and dicts only (it is written with ``torch.save`` and read back with ``weights_only=True``).
+
+Optional, read by the harness when present (:class:`LearnerHooks`): ``multi_task = True`` (train with every
+partner in every epoch, the MTL baseline), ``begin_few_shot(agent_id)`` (called on a few-shot copy before its
+burn-in, e.g. to start a fresh buffer) and ``init_info`` (a JSON-able dict saying where the learner's weights
+came from; written to the run manifest).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -60,3 +66,22 @@ class Learner(Policy, Protocol):
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore from :meth:`state_dict`."""
+
+
+#: The methods a learner has beyond the Policy protocol (the harness checks them when it builds one).
+LEARNER_METHODS = ("set_mode", "observe", "train", "begin_task", "end_task", "state_dict", "load_state_dict")
+
+
+class LearnerHooks(Protocol):
+    """The optional parts of a learner (see the module docstring); a learner may have any of them."""
+
+    multi_task: bool
+    init_info: Mapping[str, Any]
+
+    def begin_few_shot(self, agent_id: str) -> None:
+        """This copy of the learner is about to be fine-tuned few-shot with ``agent_id``."""
+
+
+def is_multi_task(learner: Any) -> bool:
+    """Whether ``learner`` asks to train with every partner in every epoch."""
+    return bool(getattr(learner, "multi_task", False))

@@ -1,7 +1,7 @@
 """Continual-learning metrics of a Lifelong Hanabi run, exactly as the paper's code computes them.
 
 Every function is pure (no I/O, no global state) and restates its shape contract. Conventions
-(original-code.md section 4; rliable style):
+(docs/paper-protocol.md#metrics; rliable style):
 
 - ``a``: float[C, N+1] **score matrix**. Row ``c`` is a checkpoint (an evaluation of the learner, in time order
   over the whole run), column ``j < N`` is task partner ``j`` (in task order) and column ``N`` is the learner's
@@ -35,7 +35,7 @@ held-out agents before continual training and ``m[t]`` that mean at the end of t
   ``GIS_t = (y[t] - y[0]) / scale``. Against a 2-point-smoothed intended curve this is offset by
   ``+m[0] / (2 scale)``.
 
-Learner cross-play summaries (the pool-level versions live in :mod:`lh_bench.suite.cp_stats`): SP is the score
+Learner cross-play summaries (the pool-level versions live in :mod:`lh_bench.harness.pool.cp_stats`): SP is the score
 of the learner with a copy of itself, Inter-CP its mean over the held-out agents, Intra-CP its mean over the
 agents of its own group.
 
@@ -202,13 +202,13 @@ def self_play_score(score: float, scale: float = 1.0) -> float:
     return float(_scale(score, scale))
 
 
-def inter_cp(held_out_scores, scale: float = 1.0) -> float:
+def learner_inter_cp(held_out_scores, scale: float = 1.0) -> float:
     """Inter-CP of the learner: mean of float[H] scores with the held-out agents (NaN if H == 0)."""
     s = np.asarray(held_out_scores, dtype=np.float64).reshape(-1)
     return float(_scale(s.mean(), scale)) if s.size else float("nan")
 
 
-def intra_cp(scores, same_group, scale: float = 1.0) -> float:
+def learner_intra_cp(scores, same_group, scale: float = 1.0) -> float:
     """Intra-CP of the learner: mean of float[K] scores over the agents with ``same_group`` bool[K] true.
 
     NaN when no agent shares the learner's group.

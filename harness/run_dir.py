@@ -25,10 +25,9 @@ from __future__ import annotations
 import json
 import os
 import platform
-import subprocess
 import sys
 from functools import lru_cache
-from importlib import metadata, resources
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +36,8 @@ import numpy as np
 import yaml
 
 from lh_bench.errors import LhBenchError
+from lh_bench.files import atomic_write_bytes, atomic_write_json, atomic_write_text
+from lh_bench.provenance import git, git_dirty, package_versions
 
 SCHEMA_FILE = "results_schema.json"
 ND_TAG = "__ndarray__"
@@ -44,40 +45,6 @@ ND_TAG = "__ndarray__"
 
 class RunDirError(LhBenchError):
     """A run directory that cannot be used as asked (exit code 2)."""
-
-
-# ------------------------------------------------------------------------------------------ atomic writes
-def _fsync_dir(path: Path) -> None:
-    try:
-        fd = os.open(path, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temp file and ``os.replace`` (never a partial file)."""
-    path = Path(path)
-    tmp = path.with_name(f"{path.name}.tmp-{os.getpid()}")
-    with open(tmp, "wb") as fh:
-        fh.write(data)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
-    _fsync_dir(path.parent)
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    atomic_write_bytes(path, text.encode("utf-8"))
-
-
-def atomic_write_json(path: Path, obj: Any) -> None:
-    atomic_write_text(path, json.dumps(obj, indent=1, sort_keys=False, allow_nan=False) + "\n")
 
 
 # ------------------------------------------------------------------------------------------ checkpoint payloads
@@ -256,33 +223,13 @@ def engine_fingerprint() -> dict:
     return {"version": __version__, "sources_sha256": digest.hexdigest()}
 
 
-def _git(*args: str) -> str | None:
-    root = Path(__file__).resolve().parent.parent
-    try:
-        out = subprocess.run(["git", *args], cwd=root, capture_output=True, text=True, timeout=10)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return out.stdout.strip() if out.returncode == 0 else None
-
-
-def package_versions() -> dict:
-    out = {"python": platform.python_version()}
-    for name in ("lh-bench", "numpy", "numba", "torch", "pyyaml", "jsonschema"):
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = None
-    return out
-
-
 def build_manifest(**fields: Any) -> dict:
     """The run manifest: ``fields`` (agent, budget, seeds, device, ...) plus git, versions, engine, host."""
-    status = _git("status", "--porcelain", "--untracked-files=no")
     return {
         "lh_bench_run": 1,
         **fields,
         "command_line": list(sys.argv),
-        "git": {"commit": _git("rev-parse", "HEAD"), "dirty": bool(status) if status is not None else None},
+        "git": {"commit": git("rev-parse", "HEAD"), "dirty": git_dirty()},
         "versions": package_versions(),
         "engine": engine_fingerprint(),
         "host": {"platform": platform.platform(), "machine": platform.machine(), "cpus": os.cpu_count()},

@@ -140,9 +140,9 @@ def _resolve_agent(agent: str, base: Path) -> str:
 # ------------------------------------------------------------------------------------------ cells
 def code_version() -> dict:
     """``{"lh_bench": __version__, "git": commit or None}``: part of every cell key."""
-    from .run_dir import _git
+    from lh_bench.provenance import git
 
-    return {"lh_bench": __version__, "git": _git("rev-parse", "HEAD")}
+    return {"lh_bench": __version__, "git": git("rev-parse", "HEAD")}
 
 
 def cell_key(resolved_spec: dict, agent: str, seed: int, budget: dict, code: dict) -> str:
@@ -226,8 +226,10 @@ def run_cell(cell: Cell) -> dict:
 
 
 def _run(cell: Cell) -> dict:
+    from lh_bench.files import atomic_write_json
+
     from .continual import ContinualHarness, RunSettings
-    from .run_dir import RunDir, atomic_write_json, build_manifest
+    from .run_dir import RunDir, build_manifest
 
     spec = _load_spec(cell.task)
     budget = spec.budget(cell.budget)
@@ -274,7 +276,7 @@ def run_sweep(cells: list[Cell], executor, out: str | Path, on_result=None) -> l
 
     if todo:
         executor.map(run_cell, [cells[k] for k in todo], on_result=got)
-    from .run_dir import atomic_write_json
+    from lh_bench.files import atomic_write_json
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

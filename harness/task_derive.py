@@ -33,10 +33,8 @@ the groups, in name order, then give one agent each per round until ``count`` ar
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Iterable, Mapping, Sequence
-from pathlib import Path
 
 import numpy as np
 
@@ -209,93 +207,3 @@ def mean_cp(M: np.ndarray, ids: Sequence[str], learner: str, partners: Sequence[
     if not partners:
         return math.nan
     return float(np.mean([S[index[learner], index[p]] for p in partners]))
-
-
-def load_cp_csv(path: str | Path) -> tuple[np.ndarray, list[str]]:
-    """Read a CP matrix CSV (ids in the header row and in the first column, same order).
-
-    Returns (M float64[N, N], ids list[str]). Raises DeriveError with a one-line reason on any problem.
-    """
-    path = Path(path)
-    try:
-        with path.open(newline="", encoding="utf-8") as fh:
-            rows = [row for row in csv.reader(fh) if row and any(cell.strip() for cell in row)]
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DeriveError(f"cannot read CP matrix {str(path)!r}: {getattr(exc, 'strerror', None) or exc}") from None
-    if len(rows) < 2:
-        raise DeriveError(f"CP matrix {str(path)!r} has no data rows")
-    ids = [cell.strip() for cell in rows[0][1:]]
-    body = rows[1:]
-    if len(body) != len(ids):
-        raise DeriveError(f"CP matrix {str(path)!r} has {len(ids)} columns but {len(body)} rows")
-    M = np.empty((len(ids), len(ids)), dtype=np.float64)
-    for r, row in enumerate(body):
-        if row[0].strip() != ids[r]:
-            raise DeriveError(f"CP matrix {str(path)!r}: row {r + 1} is {row[0]!r}, expected {ids[r]!r}")
-        if len(row) - 1 != len(ids):
-            raise DeriveError(f"CP matrix {str(path)!r}: row {ids[r]!r} has {len(row) - 1} values, not {len(ids)}")
-        try:
-            M[r] = [float(cell) for cell in row[1:]]
-        except ValueError:
-            raise DeriveError(f"CP matrix {str(path)!r}: row {ids[r]!r} has a non-numeric value") from None
-    if not np.isfinite(M).all():
-        raise DeriveError(f"CP matrix {str(path)!r} has missing or non-finite entries")
-    if len(set(ids)) != len(ids):
-        raise DeriveError(f"CP matrix {str(path)!r} has duplicate ids")
-    return M, ids
-
-
-def method_name(train_method: str, sad: int, other_play: int, aux_pred_weight: float) -> str:
-    """The paper's method label: ``SAD`` if sad else ``IQL``/``VDN``, then ``+AUX`` if aux > 0, then ``+OP``."""
-    name = "SAD" if int(sad) else str(train_method).strip().upper()
-    if float(aux_pred_weight) > 0:
-        name += "+AUX"
-    if int(other_play):
-        name += "+OP"
-    return name
-
-
-def load_groups_csv(path: str | Path) -> dict[str, str]:
-    """agent id -> method label from an agent table like ``paper_pool_agents.csv``.
-
-    Needs the columns ``agent_id, train_method, sad, other_play, aux_pred_weight``; raises DeriveError otherwise.
-    """
-    path = Path(path)
-    need = ("agent_id", "train_method", "sad", "other_play", "aux_pred_weight")
-    try:
-        with path.open(newline="", encoding="utf-8") as fh:
-            reader = csv.DictReader(fh)
-            missing = [c for c in need if c not in (reader.fieldnames or [])]
-            if missing:
-                raise DeriveError(f"agent table {str(path)!r} lacks column(s) {', '.join(missing)}")
-            out = {}
-            for row in reader:
-                try:
-                    out[row["agent_id"].strip()] = method_name(
-                        row["train_method"], int(row["sad"]), int(row["other_play"]), float(row["aux_pred_weight"])
-                    )
-                except (TypeError, ValueError):
-                    raise DeriveError(f"agent table {str(path)!r}: bad row for {row.get('agent_id')!r}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DeriveError(f"cannot read agent table {str(path)!r}: {getattr(exc, 'strerror', None) or exc}") from None
-    return out
-
-
-def load_roles_csv(path: str | Path) -> dict[str, list[str]]:
-    """role -> ids from the ``roles`` column of ``paper_pool_agents.csv`` (``;``-separated, e.g. ``hard_partner_4``).
-
-    ``easy_partner_K`` / ``hard_partner_K`` roles are returned as ``easy`` / ``hard`` lists ordered by K.
-    """
-    ranked: dict[str, list[tuple[int, str]]] = {}
-    other: dict[str, list[str]] = {}
-    with Path(path).open(newline="", encoding="utf-8") as fh:
-        for row in csv.DictReader(fh):
-            for role in filter(None, (r.strip() for r in (row.get("roles") or "").split(";"))):
-                head, _, num = role.rpartition("_")
-                if head in ("easy_partner", "hard_partner") and num.isdigit():
-                    ranked.setdefault(head.split("_")[0], []).append((int(num), row["agent_id"]))
-                else:
-                    other.setdefault(role, []).append(row["agent_id"])
-    out = {k: [a for _, a in sorted(v)] for k, v in ranked.items()}
-    out.update(other)
-    return out

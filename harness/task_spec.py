@@ -31,11 +31,8 @@ from __future__ import annotations
 
 import copy
 import hashlib
-import importlib
-import importlib.util
 import json
 import os
-import warnings
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, fields
 from functools import lru_cache
@@ -48,8 +45,12 @@ import jsonschema
 import yaml
 
 from lh_bench.errors import LhBenchError
+from lh_bench.files import sha256_file
 
 from . import task_derive
+from .pool import load_pool
+from .pool.cp_io import read_cp_csv, read_method_groups
+from .pool.crossplay import load_default_cp
 
 DEFAULT_SCORING = {"bomb_score": "zero", "max_moves": 0}
 DEFAULT_ENCODING = "sad"
@@ -60,7 +61,7 @@ DEFAULT_EVALUATION = {
     "few_shot": {"enabled": True, "updates": 50},
 }
 DEFAULT_SEEDS = {"train": [10, 11, 12, 13, 14], "eval": 9917}
-#: Budget presets. ``paper`` is original-code.md sections 3 and 7 (500 epochs x 200 updates per task, batch 32,
+#: Budget presets. ``paper`` is the released scripts' (500 epochs x 200 updates per task, batch 32,
 #: 32,768-sequence buffer kept whole as episodic memory, 10k burn-in, 10 threads x 80 games, 5 runs; its evaluation
 #: keys come from ``evaluation``). ``smoke`` is sized for a CI run of about a minute, ``small`` for a laptop: with
 #: 5 partners the ER baseline takes about 11 CPU-minutes (21 min wall on 2 busy cores) and learns every task.
@@ -126,10 +127,6 @@ class TaskSpecError(LhBenchError):
         self.errors = list(errors)
         more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
         super().__init__(f"{errors[0]}{more}" if errors else "invalid task spec", 2)
-
-
-class TaskSpecWarning(UserWarning):
-    """A check was skipped (e.g. no pool module to check agent ids against)."""
 
 
 @dataclass(frozen=True)
@@ -315,14 +312,6 @@ def _sort_key(err: tuple[tuple, str]) -> tuple:
     return (rank, head, rest, message)
 
 
-def _sha256_file(path: Path) -> str:
-    digest = hashlib.sha256()
-    with path.open("rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(chunk)
-    return digest.hexdigest()
-
-
 @lru_cache(maxsize=1)
 def task_schema() -> dict:
     """The JSON Schema (draft 2020-12) of a task spec."""
@@ -337,61 +326,37 @@ def _validator() -> jsonschema.Draft202012Validator:
 
 
 # ----------------------------------------------------------------------------------------------------------------
-# the pool (written elsewhere; imported lazily and optional)
+# the pool
 
 
 @dataclass
 class PoolInfo:
-    """What the pool module offers: known ids and method groups; ``warning`` says why not when absent."""
+    """Known pool ids and method groups (None: not given, e.g. with an explicit CP matrix and agent table)."""
 
     ids: frozenset | None = None
     groups: dict | None = None
-    warning: str | None = None
 
 
 def pool_info() -> PoolInfo:
-    """Ask ``lh_bench.suite.pool.load_pool()`` for ``.ids`` and ``.groups("method")`` (each optional)."""
-    try:
-        if importlib.util.find_spec("lh_bench.suite.pool") is None:
-            return PoolInfo(warning="lh_bench.suite.pool is not available; agent ids were not checked")
-        pool = importlib.import_module("lh_bench.suite.pool").load_pool()
-        ids = frozenset(str(a) for a in pool.ids)
-    except Exception as exc:  # the pool is someone else's module: any failure just skips the id check
-        return PoolInfo(warning=f"could not load the agent pool ({type(exc).__name__}: {exc}); ids were not checked")
-    info = PoolInfo(ids=ids)
-    try:
-        info.groups = {str(k): str(v) for k, v in dict(pool.groups("method")).items()}
-    except Exception:
-        info.groups = None
-    return info
+    """The shipped pool's ids and method groups (LhBenchError when its manifest cannot be read)."""
+    pool = load_pool()
+    return PoolInfo(ids=frozenset(pool.ids), groups=dict(pool.groups("method")))
 
 
 def default_cp_matrix() -> tuple[Any, list[str]]:
-    """(M float[N, N], ids) of the pool's shipped CP matrix (``lh_bench.suite.crossplay.load_default_cp()``).
-
-    Raises LhBenchError (one line) when it is not available.
-    """
-    try:
-        cp = importlib.import_module("lh_bench.suite.crossplay").load_default_cp()
-        return cp.mean, [str(a) for a in cp.ids]
-    except LhBenchError:
-        raise
-    except Exception as exc:
-        raise LhBenchError(f"the pool's CP matrix is not available ({type(exc).__name__}: {exc})", 2) from None
+    """(M float[N, N], ids) of the pool's shipped CP matrix; LhBenchError (one line) when it cannot be read."""
+    cp = load_default_cp()
+    return cp.mean, [str(a) for a in cp.ids]
 
 
-def resolve_known_agents(known_agents: KnownAgents) -> tuple[Callable[[str], bool] | None, str | None]:
-    """(id checker or None to skip the check, warning or None). ``None`` asks the pool module."""
+def resolve_known_agents(known_agents: KnownAgents) -> Callable[[str], bool]:
+    """The id checker: ``known_agents`` as a predicate; ``None`` means the shipped pool's ids."""
     if known_agents is None:
-        info = pool_info()
-        if info.ids is None:
-            return None, info.warning
-        return info.ids.__contains__, None
+        return pool_info().ids.__contains__
     if isinstance(known_agents, set | frozenset | list | tuple):
-        known = frozenset(known_agents)
-        return known.__contains__, None
+        return frozenset(known_agents).__contains__
     if callable(known_agents):
-        return known_agents, None
+        return known_agents
     raise TypeError("known_agents must be a callable, a set of ids or None")
 
 
@@ -579,7 +544,7 @@ class _Checker:
         weights = self.local_path(("learner", "weights"), value.get("weights"), "weights file")
         sha = value.get("sha256")
         if weights is not None and isinstance(sha, str) and len(sha) == 64:
-            actual = _sha256_file(weights)
+            actual = sha256_file(weights)
             if actual != sha.lower():
                 self.error(("learner", "sha256"), f"does not match the weights file (its sha256 is {actual})")
         if weights is None or not isinstance(sha, str):
@@ -686,8 +651,8 @@ class _Checker:
         if path is None:
             return None
         try:
-            return task_derive.load_cp_csv(path)
-        except task_derive.DeriveError as exc:
+            return read_cp_csv(path)
+        except LhBenchError as exc:
             self.error(where, str(exc))
             return None
 
@@ -703,8 +668,8 @@ class _Checker:
         if path is None:
             return None
         try:
-            return task_derive.load_groups_csv(path)
-        except task_derive.DeriveError as exc:
+            return read_method_groups(path)
+        except LhBenchError as exc:
             self.error(where, str(exc))
             return None
 
@@ -835,10 +800,7 @@ def validate_task_text(
     known_agents: KnownAgents = None,
 ) -> list[str]:
     """All errors of a spec given as text (``label`` stands for the file name; paths are relative to base_dir)."""
-    known, warning = resolve_known_agents(known_agents)
-    if warning:
-        warnings.warn(warning, TaskSpecWarning, stacklevel=2)
-    return _analyse(text, label, Path(base_dir), known, pool_info)[0]
+    return _analyse(text, label, Path(base_dir), resolve_known_agents(known_agents), pool_info)[0]
 
 
 def _read(path: str | Path) -> tuple[str | None, str | None]:
@@ -855,14 +817,11 @@ def _read(path: str | Path) -> tuple[str | None, str | None]:
         return None, f"{label}: {ROOT}: cannot read file ({exc.strerror or exc})"
 
 
-def _load(path: str | Path, known_agents: KnownAgents, stacklevel: int) -> tuple[list[str], TaskSpec | None]:
+def _load(path: str | Path, known_agents: KnownAgents) -> tuple[list[str], TaskSpec | None]:
     text, problem = _read(path)
     if problem is not None:
         return [problem], None
-    known, warning = resolve_known_agents(known_agents)
-    if warning:
-        warnings.warn(warning, TaskSpecWarning, stacklevel=stacklevel)
-    errors, spec = _analyse(text, os.fspath(path), Path(path).parent, known, pool_info)
+    errors, spec = _analyse(text, os.fspath(path), Path(path).parent, resolve_known_agents(known_agents), pool_info)
     if spec is not None:
         object.__setattr__(spec, "path", Path(path).resolve())
         object.__setattr__(spec, "source_sha256", hashlib.sha256(text.encode("utf-8")).hexdigest())
@@ -872,15 +831,14 @@ def _load(path: str | Path, known_agents: KnownAgents, stacklevel: int) -> tuple
 def validate_task_file(path: str | Path, known_agents: KnownAgents = None) -> list[str]:
     """Every error in the spec at ``path`` as ``FILE: FIELD.PATH: message`` lines ([] if valid).
 
-    ``known_agents``: a set of pool ids, a predicate, or None to ask ``lh_bench.suite.pool`` (when that module is
-    missing the id check is skipped with a :class:`TaskSpecWarning`).
+    ``known_agents``: a set of pool ids, a predicate, or None for the shipped pool's ids.
     """
-    return _load(path, known_agents, stacklevel=3)[0]
+    return _load(path, known_agents)[0]
 
 
 def load_task(path: str | Path, known_agents: KnownAgents = None) -> TaskSpec:
     """The resolved :class:`TaskSpec` at ``path``; raises :class:`TaskSpecError` (all errors) if invalid."""
-    errors, spec = _load(path, known_agents, stacklevel=3)
+    errors, spec = _load(path, known_agents)
     if errors or spec is None:
         raise TaskSpecError(errors or [f"{os.fspath(path)}: {ROOT}: invalid task spec"])
     return spec

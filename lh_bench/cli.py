@@ -1,24 +1,38 @@
 """The ``lh-bench`` command line.
 
 Each sub-command lives in ``lh_bench.commands.<name>`` and exposes ``register(subparsers)``, which adds its
-parser and sets ``func`` (called with the parsed namespace, returning an exit code).
+parser and sets ``func`` (called with the parsed namespace, returning an exit code). Command modules import only
+``argparse`` and the ground layer at module level, so that ``lh-bench --help`` loads no engine, torch or Numba.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import os
 import sys
 import traceback
 
 from . import __version__
+from .commands import (
+    baseline,
+    bench,
+    check,
+    compare,
+    inspect,
+    pool,
+    report,
+    rule_agents,
+    run,
+    sweep,
+    tasks,
+    validate,
+    verify,
+    watch,
+)
 from .errors import LhBenchError
 
-COMMAND_MODULES: list[str] = [
-    "check", "bench", "verify", "validate", "tasks", "pool", "rule_agents", "run", "report", "compare", "baseline",
-    "inspect", "replay", "sweep",
-]  # fmt: skip
+COMMANDS = (check, bench, verify, validate, tasks, pool, rule_agents, run, report, compare, baseline, inspect, watch,
+            sweep)  # fmt: skip
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -29,8 +43,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"lh-bench {__version__}")
     parser.add_argument("--debug", action="store_true", help="show full tracebacks on errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMAND_MODULES:
-        importlib.import_module(f"lh_bench.commands.{name}").register(sub)
+    for command in COMMANDS:
+        command.register(sub)
     return parser
 
 

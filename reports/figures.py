@@ -164,10 +164,10 @@ def plot_gis(groups: Sequence[RunGroup], out_dir: Path, stem: str) -> list[Path]
 # ------------------------------------------------------------------------------------------ Figure 2
 def partner_cp(partners: Sequence[str], cp=None) -> np.ndarray | None:
     """float64[N, N] cross-play among ``partners`` (rows = partner i, columns = partner j) from ``cp`` (a
-    :class:`~lh_bench.suite.crossplay.CPMatrix`; default the shipped pool matrix), None if it lacks one."""
+    :class:`~lh_bench.harness.pool.crossplay.CPMatrix`; default the shipped pool matrix), None if it lacks one."""
     if cp is None:
         try:
-            from lh_bench.suite.crossplay import load_default_cp
+            from lh_bench.harness.pool.crossplay import load_default_cp
 
             cp = load_default_cp()
         except Exception:

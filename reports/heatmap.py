@@ -38,7 +38,8 @@ def plot_cp_heatmap(
     vmax: float = 25.0,
     show_ids: bool | None = None,
 ) -> Path:
-    """Write a PNG heatmap of ``M`` float[N, N] (rows = partner, columns = agent, like :mod:`lh_bench.suite.cp_stats`).
+    """Write a PNG heatmap of ``M`` float[N, N] (rows = partner, columns = agent, as in
+    :mod:`~lh_bench.harness.pool.cp_stats`).
 
     Agents are sorted by group then id, group boundaries are drawn as lines and labelled on both axes. ``groups``:
     str[N] or a mapping id -> group. Agent ids are printed only when ``show_ids`` (default: N <= 40).

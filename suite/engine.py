@@ -91,7 +91,8 @@ class HanabiEngine:
             kernels.deal_game(self.state, g, self.cfg)
         self._was_reset = True
 
-    def _require_reset(self) -> None:
+    def require_reset(self) -> None:
+        """Raise :class:`EngineInputError` unless the games have been dealt (every query and step needs it)."""
         if not self._was_reset:
             raise EngineInputError("call reset(seeds) before using the engine")
 
@@ -118,14 +119,14 @@ class HanabiEngine:
 
     def legal_mask(self, out: np.ndarray | None = None) -> np.ndarray:
         """uint8[B, P, A]: 1 where the action is legal (only the no-op for seats not on turn)."""
-        self._require_reset()
+        self.require_reset()
         out = self._mask if out is None else out
         kernels.legal_masks(self.state, self.cfg, out)
         return out
 
     def encode_hle(self, out: np.ndarray | None = None) -> np.ndarray:
         """uint8[B, P, hle_dim]: HLE's canonical encoding for every seat (seat p's view in ``out[:, p]``)."""
-        self._require_reset()
+        self.require_reset()
         if out is None:
             out = np.empty((self.batch, self.config.players, self.config.hle_dim), dtype=np.uint8)
         elif out.shape != (self.batch, self.config.players, self.config.hle_dim) or out.dtype != np.uint8:
@@ -137,13 +138,15 @@ class HanabiEngine:
 
     def encode_hle_seat(self, game: int, seat: int) -> np.ndarray:
         """uint8[hle_dim] for one game and seat (convenience; not for hot loops)."""
-        self._require_reset()
+        self.require_reset()
         out = np.empty(self.config.hle_dim, dtype=np.uint8)
         encode_hle_game(self.state, int(game), int(seat), self.cfg, out)
         return out
 
     # ------------------------------------------------------------------ step
-    def _check_actions(self, actions) -> np.ndarray:
+    def check_actions(self, actions) -> np.ndarray:
+        """``actions`` int[B, P] as int64 if :meth:`step` would accept them, else :class:`EngineInputError` naming
+        the first bad game and seat (the state is not touched either way)."""
         a = np.asarray(actions)
         shape = (self.batch, self.config.players)
         if a.shape != shape:
@@ -174,14 +177,14 @@ class HanabiEngine:
         games must get the no-op from every seat and stay as they are. Returns (reward float32[B], done bool[B]).
         Bad input raises :class:`EngineInputError` and leaves the state untouched.
         """
-        self._require_reset()
-        a = self._check_actions(actions)
+        self.require_reset()
+        a = self.check_actions(actions)
         (kernels.step_parallel if self.parallel else kernels.step_serial)(self.state, a, self.cfg)
         return self.state.reward, self.done
 
     def step_current(self, moves) -> tuple[np.ndarray, np.ndarray]:
         """Like :meth:`step` with one move per game for the seat on turn (int[B]); finished games ignore theirs."""
-        self._require_reset()
+        self.require_reset()
         m = np.asarray(moves)
         if m.shape != (self.batch,) or m.dtype.kind not in "iu":
             raise EngineInputError(f"moves must be integers of shape ({self.batch},), got {m.dtype}{m.shape}")

@@ -76,7 +76,7 @@ def encode_sad(engine: HanabiEngine, out=None, greedy=None, perm=None) -> np.nda
     """float32[B, P, sad_dim] (783 for 2 players), or [B, P, sad_dim + last_action_dim] (838) when ``greedy``
     is given or ``out`` has that width (the greedy section is then computed from the current state; zeros
     where ``greedy`` is -1 or None)."""
-    engine._require_reset()
+    engine.require_reset()
     cfg = engine.config
     B, P = engine.batch, cfg.players
     if out is None:
@@ -100,7 +100,7 @@ def encode_sad(engine: HanabiEngine, out=None, greedy=None, perm=None) -> np.nda
 
 def greedy_section(engine: HanabiEngine, greedy, out=None, perm=None) -> np.ndarray:
     """float32[B, P, last_action_dim]: the SAD greedy-action block of ``greedy`` (int[B]) for every observer."""
-    engine._require_reset()
+    engine.require_reset()
     cfg = engine.config
     shape = (engine.batch, cfg.players, cfg.last_action_dim)
     out = np.empty(shape, dtype=np.float32) if out is None else _check_out(out, shape, (np.float32,), "greedy")
@@ -117,7 +117,7 @@ def greedy_section(engine: HanabiEngine, greedy, out=None, perm=None) -> np.ndar
 def own_hand_trinary(engine: HanabiEngine, out=None, dtype=np.uint8) -> np.ndarray:
     """AUX target [B, P, H*3] (uint8 by default, or float32): row p is seat p's own hand, slot j one-hot at
     ``3j + (0 playable, 1 dead, 2 later)``; empty slots zero."""
-    engine._require_reset()
+    engine.require_reset()
     cfg = engine.config
     shape = (engine.batch, cfg.players, cfg.hand_size * 3)
     if out is None:
@@ -132,7 +132,7 @@ def encode_hle(engine: HanabiEngine, out=None, perm=None) -> np.ndarray:
     perms = _perms(engine, perm)
     if perms is None:
         return engine.encode_hle(out)
-    engine._require_reset()
+    engine.require_reset()
     cfg = engine.config
     shape = (engine.batch, cfg.players, cfg.hle_dim)
     out = np.empty(shape, dtype=np.uint8) if out is None else _check_out(out, shape, (np.uint8,), "encode_hle")

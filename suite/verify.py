@@ -22,7 +22,7 @@ Policies (all peek at true cards where stated; they are test drivers, not agents
 * ``greedy``: plays a playable card if it has one (peeks), else hints at random with probability 0.55 (always at max
   tokens), else discards a dead card, else a non-critical one, else any. Long games, 25s, 5s played at 8 tokens.
 
-Edge cases of hle-engine.md section 5.2 (and a few more) are counted; see :data:`EDGE_CASES`.
+Edge cases (docs/rules-and-encodings.md#what-is-compared, and a few more) are counted; see :data:`EDGE_CASES`.
 """
 
 from __future__ import annotations

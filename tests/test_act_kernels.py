@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from test_packing import random_actions
 
-from lh_bench.agents.epsilon_greedy import epsilon_greedy
-from lh_bench.agents.replay import EpisodeBuilder, ItemLayout, SequenceReplay
-from lh_bench.harness import act_kernels as ak
+from lh_bench.agents.r2d2 import act_kernels as ak
+from lh_bench.agents.r2d2.epsilon_greedy import epsilon_greedy
+from lh_bench.agents.r2d2.sequence_replay import EpisodeBuilder, ItemLayout, SequenceReplay
 from lh_bench.suite import GameConfig, HanabiEngine, observe, packing
 from lh_bench.suite import other_play as op
 from lh_bench.suite.jit import num_chunks
@@ -352,7 +352,7 @@ def test_finish_games_equals_stats_and_resets_in_game_order(max_games):
 def test_zero_rows_equals_index_fill():
     import torch
 
-    from lh_bench.agents.epsilon_greedy import zero_rows
+    from lh_bench.agents.r2d2.epsilon_greedy import zero_rows
 
     hid = torch.randn(2, 3, 10, 8)
     first = np.zeros(10, np.bool_)
@@ -367,7 +367,7 @@ def test_push_rows_and_add_rows_equal_add_across_the_ring_end(sad, aux):
     """SequenceReplay.push_rows (the episode builder's one-kernel push) and add_rows leave data, lengths, sum
     tree and counters exactly as the plain NumPy add of the same items, also when the slots wrap around the end
     of the ring."""
-    from lh_bench.agents.replay import flat_fields
+    from lh_bench.agents.r2d2.sequence_replay import flat_fields
 
     lay = ItemLayout(seq_len=6, seats=2, sad=sad, aux=aux, game=GameConfig(players=2))
     rng = np.random.default_rng(4)

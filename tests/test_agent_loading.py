@@ -8,8 +8,8 @@ import bad_agents
 import pytest
 
 from lh_bench.errors import LhBenchError
-from lh_bench.harness import agent_loading
-from lh_bench.harness.agent_loading import load_policy, register_pool_resolver
+from lh_bench.harness.agent_loading import load_policy
+from lh_bench.harness.pool import load_agent
 
 HERE = Path(__file__).resolve().parent
 BAD = HERE / "bad_agents.py"
@@ -107,42 +107,21 @@ def test_malformed_specs():
         assert info.value.exit_code == 2 and "\n" not in str(info.value)
 
 
-class _PoolAgent:
-    encoding = "sad"
-
-    def __init__(self, pool_id, **kw):
-        self.pool_id, self.kw = pool_id, kw
-
-    def reset(self, batch_size, seed):
-        pass
-
-    def act(self, obs, legal, first):
-        return legal.argmax(axis=1)
+def test_pool_ids_are_not_code_specs():
+    err = _error("piers")
+    assert "expected MODULE:CLASS or FILE.py:CLASS" in str(err)
 
 
-def _resolver(pool_id, **kw):
-    if pool_id not in ("piers", "iggi"):
-        raise KeyError(pool_id)
-    return _PoolAgent(pool_id, **kw)
+def test_load_agent_builds_pool_ids_and_code_specs():
+    pol = load_agent("piers")
+    assert pol.encoding == "hle" and type(pol).__name__ == "RuleBasedPolicy"
+    assert type(load_agent(f"{EXAMPLE}:RandomAgent")).__name__ == "RandomAgent"
+    with pytest.raises(LhBenchError) as info:
+        load_agent("nobody")
+    assert info.value.exit_code == 2 and "'nobody': unknown pool id" in str(info.value)
 
 
-def test_pool_ids_go_through_the_resolver_argument():
-    pol = load_policy("piers", resolver=_resolver, device="cpu")
-    assert pol.pool_id == "piers" and pol.kw == {"device": "cpu"}
-    err = _error("nobody", resolver=_resolver)
-    assert "unknown pool id" in str(err)
-
-
-def test_registered_pool_resolver(monkeypatch):
-    monkeypatch.setattr(agent_loading, "_POOL_RESOLVER", None)
-    monkeypatch.setattr(agent_loading, "_POOL_MODULE", "lh_bench.suite.lhb_no_such_pool_module")
-    err = _error("iggi")
-    assert "no pool resolver is registered" in str(err)
-    register_pool_resolver(_resolver)
-    assert load_policy("iggi").pool_id == "iggi"
-    assert register_pool_resolver(None) is _resolver
-
-
-def test_resolver_returning_a_non_policy_is_rejected():
-    err = _error("piers", resolver=lambda pool_id: object())
+def test_a_non_policy_is_rejected(tmp_path):
+    (tmp_path / "not_policy.py").write_text("class Thing:\n    pass\n")
+    err = _error(f"{tmp_path / 'not_policy.py'}:Thing")
     assert "missing encoding, reset, act" in str(err)

@@ -14,7 +14,7 @@ import yaml
 from cl_helpers import partner
 
 from lh_bench.agents import baselines as bl
-from lh_bench.agents.cl_config import CLConfig, budget_name_of, resolved_sizes
+from lh_bench.agents.cl_config import CLConfig, resolved_sizes
 from lh_bench.agents.cl_math import (
     agem_project,
     ewc_penalty,
@@ -26,13 +26,14 @@ from lh_bench.agents.cl_math import (
 )
 from lh_bench.agents.cl_memory import EpisodicMemory, newest_slots, reward_priority, slice_replay
 from lh_bench.agents.linear_q import LinearQLearner
-from lh_bench.agents.r2d2_agent import R2D2Agent, save_weights
-from lh_bench.agents.r2d2_config import make_config
-from lh_bench.agents.replay import SequenceReplay
+from lh_bench.agents.r2d2.agent import R2D2Agent, save_weights
+from lh_bench.agents.r2d2.config import make_config
+from lh_bench.agents.r2d2.sequence_replay import SequenceReplay
 from lh_bench.cli import main
 from lh_bench.errors import LhBenchError
 from lh_bench.harness.conformance import check_learner
-from lh_bench.harness.continual import ContinualHarness, RunSettings
+from lh_bench.harness.continual import ContinualHarness, RunSettings, initial_learner
+from lh_bench.harness.results import SeedState
 from lh_bench.harness.run_dir import RunDir, validate_results
 from lh_bench.harness.task_spec import load_task
 from lh_bench.suite import GameConfig
@@ -260,12 +261,11 @@ def test_paper_values_and_the_learning_rate_schedule():
     assert (cl.optimizer, cl.lr, cl.adam_eps, cl.sgd_momentum, cl.grad_clip) == ("adam", 6.25e-5, 1.5e-5, 0.8, 5.0)
     assert (cl.ewc_lambda, cl.ewc_gamma, cl.target_sync, cl.dropout) == (50000.0, 1.0, 2500, 0.0)
     assert [cl.task_lr(k) for k in range(5)] == [6.25e-5] * 5  # the scripts never pass --decay_lr
-    decay = cl.replace(decay_lr=True)  # original-code.md 3: 0.02, 0.004, 8e-4, 1.6e-4, 6.25e-5
+    decay = cl.replace(decay_lr=True)  # docs/paper-protocol.md: 0.02, 0.004, 8e-4, 1.6e-4, 6.25e-5
     assert [decay.task_lr(k) for k in range(5)] == pytest.approx([0.02, 0.004, 8e-4, 1.6e-4, 6.25e-5])
     paper = {"epochs_per_task": 500, "updates_per_epoch": 200, "batch_size": 32, "replay_buffer_size": 32768,
              "burn_in": 10000, "episodic_memory_size": 32768, "few_shot_buffer_size": 10000,
              "few_shot_burn_in": 1000}  # fmt: skip
-    assert budget_name_of(paper, None) == "paper"
     mtl = resolved_sizes(CLConfig(method="mtl"), paper)
     assert (mtl["batch_size"], mtl["replay_capacity"]) == (128, 163_840)
     agent = bl.ER(seed=0, budget=paper, budget_name="paper")
@@ -301,8 +301,10 @@ def test_learner_starts_from_a_weights_file_and_refuses_a_wrong_sha(tmp_path):
         assert torch.equal(agent.online.state_dict()[k], v) and torch.equal(agent.target.state_dict()[k], v)
     with pytest.raises(LhBenchError, match="sha256 mismatch"):
         make(bl.Naive, initial={"id": None, "weights": str(tmp_path / "learner.pt"), "sha256": "0" * 64})
-    fresh = make(bl.Naive, initial={"id": "piers", "weights": None, "sha256": None})
+    fresh = make(bl.Naive, initial=initial_learner("piers"))
     assert fresh.init_info["source"] == "fresh" and "not a learned network" in fresh.init_info["reason"]
+    pooled = make(bl.Naive, initial=initial_learner("r2d2-iql-t1-s1"))
+    assert pooled.init_info["source"] == "pool" and pooled.init_info["learner"] == "r2d2-iql-t1-s1"
 
 
 # ------------------------------------------------------------------------------------------ learner checker
@@ -388,8 +390,7 @@ def test_multi_task_learners_play_every_partner_in_every_epoch(tmp_path):
     spy = _MultiTaskSpy(config=GameConfig(), budget=spec.budget("smoke").as_dict())
     h.learner = spy
     h.seed = 3
-    state = h._new_state(3)
-    state["next_task"] = 0
+    state = SeedState(seed=3)
     h._warm_up(0, "piers", None)
     assert spy.sizes_seen == [8, 8, 8]  # burn_in 8 games with each of the 3 partners
     spy.sizes_seen.clear()
@@ -397,7 +398,7 @@ def test_multi_task_learners_play_every_partner_in_every_epoch(tmp_path):
     assert spy.sizes_seen == []  # only once
     h._epoch(state, 1, 0, "iggi", None)
     assert spy.sizes_seen == [3, 3, 2]  # num_envs 8 split over the 3 partners
-    assert state["train"][-1]["task"] == 1
+    assert state.train[-1]["task"] == 1
 
 
 @pytest.mark.parametrize("name", list(bl.BASELINES))

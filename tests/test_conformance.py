@@ -149,8 +149,8 @@ def test_missing_sad_encoder_is_a_clear_encoding_failure(monkeypatch):
     monkeypatch.setitem(sys.modules, "lh_bench.suite.observe", None)  # makes the import fail
     rep = check_policy(lambda: _SadAgent("sad"), games=2, seed=0)
     enc = rep.result("encoding")
-    assert enc.status == "FAIL" and "lh_bench.suite.observe.encode_sad" in enc.detail and "\n" not in enc.detail
-    assert all(c.status == "skip" for c in rep.checks if c.name != "encoding")
+    assert enc.status == "FAIL" and "lh_bench.suite.observe" in enc.detail and "\n" not in enc.detail
+    assert all(c.status in ("skip", "info") for c in rep.checks if c.name != "encoding")
 
 
 @pytest.mark.parametrize("encoding", ["sad", "sad_greedy"])

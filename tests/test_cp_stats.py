@@ -1,15 +1,15 @@
-"""Cross-play statistics: hand-checkable matrices, and the paper's 100x100 matrix (values of original-code.md
+"""Cross-play statistics: hand-checkable matrices, and the paper's 100x100 matrix (values of docs/paper-protocol.md
 §4.4 recomputed here with plain loops, then compared with both the library and the published numbers)."""
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from shared_data import shared_data_file
 
 from lh_bench.errors import LhBenchError
-from lh_bench.suite import cp_stats
-from lh_bench.suite.cp_stats import agent_cp, group_cp, inter_cp, intra_cp, load_cp_csv, self_play
+from lh_bench.harness.pool import cp_io, cp_stats
+from lh_bench.harness.pool.cp_io import read_cp_csv as load_cp_csv
+from lh_bench.harness.pool.cp_stats import agent_cp, group_cp, inter_cp, intra_cp, self_play
 
 # rows = partner (weight_1), columns = agent; deliberately asymmetric so a transposed reading gives other numbers
 M4 = np.array(
@@ -66,9 +66,9 @@ def test_csv_loader_round_trip_and_errors(tmp_path):
 
 
 def test_method_names():
-    assert cp_stats.method_name("vdn", "1", "1", "0.25") == "SAD+AUX+OP"
-    assert cp_stats.method_name("iql", 0, 1, 0.0) == "IQL+OP"
-    assert cp_stats.method_name("vdn", 0, 0, 0.25) == "VDN+AUX"
+    assert cp_io.method_label("vdn", "1", "1", "0.25") == "SAD+AUX+OP"
+    assert cp_io.method_label("iql", 0, 1, 0.0) == "IQL+OP"
+    assert cp_io.method_label("vdn", 0, 0, 0.25) == "VDN+AUX"
 
 
 @settings(max_examples=30, deadline=None)
@@ -94,7 +94,7 @@ SECTION6_HELD_OUT = (
     "iql_aux_2p_811 vdn_2p_726 vdn_2p_740 vdn_op_2p_727 vdn_op_2p_77111"
 ).split()
 
-# original-code.md §4.4: method, SP, Intra, Inter-20
+# docs/paper-protocol.md#sp-intra-cp-and-inter-cp: method, SP, Intra, Inter-20
 PUBLISHED = {
     "IQL": (23.73, 13.83, 14.40),
     "IQL+AUX": (23.64, 20.64, 17.19),
@@ -123,8 +123,8 @@ PREFIX_METHOD = {
 
 @pytest.fixture(scope="module")
 def paper():
-    M, ids = load_cp_csv(shared_data_file("paper_cp_100.csv"))
-    table = cp_stats.load_agent_table(shared_data_file("paper_pool_agents.csv"))
+    M, ids = load_cp_csv(cp_io.PAPER_DIR / "paper_cp_100.csv")
+    table = cp_io.read_agent_table(cp_io.PAPER_DIR / "paper_pool_agents.csv")
     return M, ids, table
 
 
@@ -132,10 +132,10 @@ def test_paper_files_are_consistent(paper):
     M, ids, table = paper
     assert M.shape == (100, 100) and len(set(ids)) == 100
     assert set(table) == set(ids)
-    sem, sem_ids = load_cp_csv(shared_data_file("paper_cp_100_sem.csv"))
+    sem, sem_ids = load_cp_csv(cp_io.PAPER_DIR / "paper_cp_100_sem.csv")
     assert sem_ids == ids and sem.shape == M.shape and (sem >= 0).all() and sem.max() < 0.2
     # the method derived from the table's columns agrees with the naming convention {method}_2p_{seed}
-    groups = cp_stats.method_groups(table)
+    groups = cp_io.method_groups(table)
     for a in ids:
         assert groups[a] == PREFIX_METHOD[a.rsplit("_2p_", 1)[0]], a
     counts = {m: sum(1 for a in ids if groups[a] == m) for m in cp_stats.METHODS}
@@ -144,15 +144,15 @@ def test_paper_files_are_consistent(paper):
 
 def test_held_out_list_from_roles_is_section_6(paper):
     _, _, table = paper
-    held = cp_stats.agents_with_role(table, cp_stats.HELD_OUT_ROLE)
+    held = cp_io.agents_with_role(table, cp_io.HELD_OUT_ROLE)
     assert sorted(held) == sorted(SECTION6_HELD_OUT) and len(held) == 20
-    assert len(cp_stats.agents_with_role(table, cp_stats.UNSEEN_ROLE)) == 20
-    assert cp_stats.agents_with_role(table, "learner") == ["iql_2p_210"]
+    assert len(cp_io.agents_with_role(table, cp_io.UNSEEN_ROLE)) == 20
+    assert cp_io.agents_with_role(table, "learner") == ["iql_2p_210"]
 
 
 def test_learner_iql_2p_210(paper):
     M, ids, table = paper
-    groups = cp_stats.method_groups(table)
+    groups = cp_io.method_groups(table)
     l = ids.index("iql_2p_210")
     # independent plain-python computation, column l
     iql = [b for b in range(100) if groups[ids[b]] == "IQL" and b != l]
@@ -167,13 +167,13 @@ def test_learner_iql_2p_210(paper):
     assert round(per["sp"], 3) == 23.891
     assert round(per["intra"], 3) == 8.682
     assert round(per["inter"], 3) == 8.257
-    unseen = cp_stats.agents_with_role(table, cp_stats.UNSEEN_ROLE)
+    unseen = cp_io.agents_with_role(table, cp_io.UNSEEN_ROLE)
     assert round(agent_cp(M, ids, groups, held_out=unseen).row("iql_2p_210")["inter"], 3) == 8.325
 
 
 def test_method_table(paper):
     M, ids, table = paper
-    groups = cp_stats.method_groups(table)
+    groups = cp_io.method_groups(table)
     held = [ids.index(t) for t in SECTION6_HELD_OUT]
     lib = {g.group: g for g in group_cp(M, ids, groups, held_out=SECTION6_HELD_OUT)}
     assert sorted(lib) == sorted(PUBLISHED)

@@ -1,4 +1,4 @@
-"""Named, hand-checkable rule tests of the engine (HLE's rules, hle-engine.md section 2)."""
+"""Named, hand-checkable rule tests of the engine (HLE's rules, docs/rules-and-encodings.md#rules)."""
 
 from __future__ import annotations
 

@@ -187,7 +187,7 @@ def test_cli_verify_engine_passes(capsys):
 
 
 def test_cli_verify_engine_reports_the_first_difference(monkeypatch, capsys):
-    import lh_bench.commands.verify as cmd
+    import lh_bench.suite.verify as cmd
 
     def flip(step, enc, config):
         if step == 1:  # first life-token bit of every game, seen by seat 0

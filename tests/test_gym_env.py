@@ -7,11 +7,11 @@ gymnasium = pytest.importorskip("gymnasium")
 
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
-from lh_bench.harness.agent_loading import load_policy  # noqa: E402
-from lh_bench.harness.evaluate import play_games  # noqa: E402
+from lh_bench.harness.envs.gym_env import ENV_ID, HanabiPartnerEnv, HanabiPartnerVectorEnv, register_envs  # noqa: E402
+from lh_bench.harness.play import play_games  # noqa: E402
+from lh_bench.harness.pool import load_agent  # noqa: E402
 from lh_bench.suite import GameConfig, HanabiEngine  # noqa: E402
 from lh_bench.suite.engine import EngineInputError  # noqa: E402
-from lh_bench.suite.gym_env import ENV_ID, HanabiPartnerEnv, HanabiPartnerVectorEnv, register_envs  # noqa: E402
 
 NOOP = GameConfig().noop
 
@@ -82,14 +82,14 @@ def test_vector_env_plays_the_same_games_as_the_harness(seat):
     """The env's first game in each row is move for move the harness's game with the same deal and seeds."""
     B = 24
     env = HanabiPartnerVectorEnv(B, partner="piers", seat=seat)
-    seats, deals, score, ret = _drive(env, load_policy("iggi"), seed=3, learner_seed=77)
+    seats, deals, score, ret = _drive(env, load_agent("iggi"), seed=3, learner_seed=77)
     if seat != "random":
         assert (seats == seat).all()
     else:
         assert 0 < seats.sum() < B
     # independent reference: the harness's loop on a fresh engine, the learner as role 0
     ref = play_games(
-        HanabiEngine(GameConfig(), batch=B), (load_policy("iggi"), load_policy("piers")), ("iggi", "piers"),
+        HanabiEngine(GameConfig(), batch=B), (load_agent("iggi"), load_agent("piers")), ("iggi", "piers"),
         deals, seats, (77, env.partner_seed),
     )  # fmt: skip
     np.testing.assert_array_equal(score, ref)

@@ -2,10 +2,9 @@
 
 import numpy as np
 import pytest
-from shared_data import shared_data_file
 
+from lh_bench.harness.pool import cp_io
 from lh_bench.reports.heatmap import group_order, plot_cp_heatmap
-from lh_bench.suite import cp_stats
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -29,8 +28,8 @@ def test_small_heatmap_with_ids(tmp_path):
 
 def test_paper_heatmap_png(tmp_path):
     pytest.importorskip("matplotlib")
-    M, ids = cp_stats.load_cp_csv(shared_data_file("paper_cp_100.csv"))
-    groups = cp_stats.method_groups(cp_stats.load_agent_table(shared_data_file("paper_pool_agents.csv")))
+    M, ids = cp_io.read_cp_csv(cp_io.PAPER_DIR / "paper_cp_100.csv")
+    groups = cp_io.method_groups(cp_io.read_agent_table(cp_io.PAPER_DIR / "paper_pool_agents.csv"))
     out = plot_cp_heatmap(M, ids, groups, tmp_path / "sub" / "paper_cp.png", "Paper pool: 100 agents, 10 methods")
     data = out.read_bytes()
     assert data.startswith(PNG_MAGIC) and len(data) > 20_000

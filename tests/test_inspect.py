@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from lh_bench.cli import main
-from lh_bench.harness.agent_loading import load_policy
 from lh_bench.harness.evaluate import eval_deals, evaluate_pair
 from lh_bench.harness.inspect_agent import fingerprint_markdown, inspect_agent, write_report
+from lh_bench.harness.pool import load_agent
 
 GAMES = 300
 
@@ -58,7 +58,7 @@ def test_random_agent_misplays_and_bombs():
 def test_scores_match_evaluate_pair():
     """inspect plays evaluate_pair's games (same deals, seats and seeds), in a separate game loop."""
     r = inspect_agent("piers", "iggi", games=70, seed=4, batch=32)
-    ev = evaluate_pair(load_policy("piers"), load_policy("iggi"), 70, 4, batch=32)
+    ev = evaluate_pair(load_agent("piers"), load_agent("iggi"), 70, 4, batch=32)
     np.testing.assert_array_equal(r["scores"], ev["scores"])
     assert r["fingerprint"]["mean_score"] == pytest.approx(ev["mean"])
 

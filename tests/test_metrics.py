@@ -85,11 +85,11 @@ def test_gis_intended_and_full_convolution():
 
 
 def test_learner_cp_helpers():
-    assert m.inter_cp([10.0, 14.0]) == 12.0
-    assert m.inter_cp([10.0, 14.0], scale=25) == pytest.approx(12 / 25)
-    assert math.isnan(m.inter_cp([]))
-    assert m.intra_cp([1.0, 5.0, 9.0], [True, False, True]) == 5.0
-    assert math.isnan(m.intra_cp([1.0], [False]))
+    assert m.learner_inter_cp([10.0, 14.0]) == 12.0
+    assert m.learner_inter_cp([10.0, 14.0], scale=25) == pytest.approx(12 / 25)
+    assert math.isnan(m.learner_inter_cp([]))
+    assert m.learner_intra_cp([1.0, 5.0, 9.0], [True, False, True]) == 5.0
+    assert math.isnan(m.learner_intra_cp([1.0], [False]))
     assert m.self_play_score(20.0, scale=25) == 0.8
     assert m.sem([0.0, 2.0]) == pytest.approx(1 / math.sqrt(2))  # std 1 (ddof 0), two games
 

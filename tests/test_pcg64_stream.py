@@ -13,8 +13,8 @@ import pickle
 import numpy as np
 import pytest
 
-from lh_bench.agents.epsilon_greedy import epsilon_greedy
-from lh_bench.agents.pcg64_stream import PCG64Words
+from lh_bench.agents.r2d2.epsilon_greedy import epsilon_greedy
+from lh_bench.agents.r2d2.pcg64_stream import PCG64Words
 
 
 def _case(trial: int, N: int, A: int = 21):

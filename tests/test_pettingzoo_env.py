@@ -8,8 +8,8 @@ pytest.importorskip("gymnasium")
 
 from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test, seed_test  # noqa: E402
 
+from lh_bench.harness.envs import pettingzoo_env as pz  # noqa: E402
 from lh_bench.suite import GameConfig, HanabiEngine  # noqa: E402
-from lh_bench.suite import pettingzoo_env as pz  # noqa: E402
 from lh_bench.suite.engine import EngineInputError  # noqa: E402
 
 pytestmark = pytest.mark.filterwarnings("ignore::UserWarning")  # PettingZoo warns about dict observations

@@ -7,9 +7,9 @@ import pytest
 
 from lh_bench.cli import main
 from lh_bench.errors import LhBenchError
-from lh_bench.suite import cp_stats
-from lh_bench.suite.crossplay import compute_cp, deal_plan, load_default_cp
-from lh_bench.suite.pool import load_pool
+from lh_bench.harness.pool import cp_stats
+from lh_bench.harness.pool.crossplay import compute_cp, deal_plan, load_default_cp
+from lh_bench.harness.pool.manifest import load_pool
 
 
 @pytest.fixture(scope="module")
@@ -75,7 +75,7 @@ LEARNED_METHODS = {"IQL", "VDN", "SAD", "IQL+OP", "IQL+AUX"}
 def test_learned_agents_one_per_method_and_their_self_play_is_what_the_manifest_says(pool, cp):
     """Issue 4: one shipped agent per method; each manifest SP is re-measured here on its first 200 deals
     (seeds 1..200 of the manifest's 1..1000) and on the CP matrix's diagonal (other deals): both agree."""
-    from lh_bench.harness.selfplay import evaluate_selfplay
+    from lh_bench.agents.r2d2.selfplay import evaluate_selfplay
 
     learned = [pool.get(i) for i in pool.ids if pool.get(i).kind == "learned"]
     assert {a.method for a in learned} >= LEARNED_METHODS
@@ -130,12 +130,9 @@ def test_pool_cli_list_show_stats_heatmap(tmp_path, capsys):
 
 
 def test_pool_stats_on_the_paper_matrix(capsys):
-    from shared_data import shared_data_file as paper_file
-
-    cp_csv, table = paper_file("paper_cp_100.csv"), paper_file("paper_pool_agents.csv")
-    assert main(["pool", "stats", "--cp", str(cp_csv), "--groups", str(table), "--json"]) == 0
     import json
 
+    assert main(["pool", "stats", "--paper", "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     rows = {g["group"]: g for g in res["groups"]}
     assert rows["IQL"]["sp"] == pytest.approx(23.73, abs=0.005)

@@ -6,14 +6,20 @@ import numpy as np
 import pytest
 import torch
 
-from lh_bench.agents.r2d2_agent import R2D2Agent, load_r2d2_policy, save_weights, sha256_file
-from lh_bench.agents.r2d2_config import TYPES, R2D2Config, make_config, parse_method
-from lh_bench.agents.r2d2_net import R2D2Net, num_params
-from lh_bench.agents.replay import EpisodeBuilder, ItemLayout, SequenceReplay, hle_bits_from_sad, replay_bytes
+from lh_bench.agents.r2d2.agent import R2D2Agent, load_r2d2_policy, save_weights, sha256_file
+from lh_bench.agents.r2d2.config import TYPES, R2D2Config, make_config, parse_method
+from lh_bench.agents.r2d2.net import R2D2Net, num_params
+from lh_bench.agents.r2d2.selfplay import SelfPlayActor, evaluate_selfplay, train_selfplay
+from lh_bench.agents.r2d2.sequence_replay import (
+    EpisodeBuilder,
+    ItemLayout,
+    SequenceReplay,
+    hle_bits_from_sad,
+    replay_bytes,
+)
 from lh_bench.errors import LhBenchError
 from lh_bench.harness.learner import Learner
 from lh_bench.harness.protocol import GreedyPolicy, Policy
-from lh_bench.harness.selfplay import SelfPlayActor, evaluate_selfplay, train_selfplay
 from lh_bench.suite import GameConfig, HanabiEngine
 from lh_bench.suite.observe import encode_sad
 
@@ -27,7 +33,7 @@ def smoke(**kw) -> R2D2Config:
 
 
 # ---------------------------------------------------------------------------------------------- network
-# parameter counts of the paper's Types from the reference (original-code.md 1.1), in=783 / 838
+# parameter counts of the paper's Types (docs/paper-protocol.md#network-and-architecture-types), in=783 / 838
 PAPER_PARAMS = {
     1: (736_549, 750_629),
     2: (1_328_677, 1_342_757),
@@ -384,7 +390,7 @@ def test_pool_train_command_writes_weights_and_manifest(tmp_path):
 
 
 def test_bench_train_measures_overhead_and_replay_bytes():
-    from lh_bench.commands.bench_train import measure
+    from lh_bench.agents.r2d2.bench import measure
 
     r = measure(type_=1, games=8, steps=4, updates=2, batch=4, device="cpu")
     assert r["env_steps_per_s"] > 0 and r["updates_per_s"] > 0 and r["net_s_per_step"] > 0

@@ -21,14 +21,15 @@ import pytest
 import yaml
 from cl_helpers import LEARNER, start_cli, write_task
 
+from lh_bench import regression as baseline_suite
 from lh_bench.cli import main
 from lh_bench.errors import LhBenchError
-from lh_bench.reports import baseline_suite
-from lh_bench.reports.compare import Tolerance, check_metric, compare_groups, render_comparison
+from lh_bench.reports.compare import check_metric, compare_groups, render_comparison
 from lh_bench.reports.grouping import group_runs, limitations, method_of, stat_of
-from lh_bench.reports.render import escape_html, escape_latex, escape_markdown, render
 from lh_bench.reports.results_io import LoadedRun
+from lh_bench.reports.table_formats import escape_html, escape_latex, escape_markdown, render
 from lh_bench.reports.tables import table1, table2
+from lh_bench.reports.tolerance import Tolerance
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 SECOND = "lh_bench.agents.baselines:ERSGD"
@@ -86,7 +87,7 @@ def final(a=0.5, f=0.1, fa=0.6, ff=0.05, sp_b=0.8, sp_a=0.6, inter_b=0.2, inter_
 
 def cells(table, row: int) -> dict[str, str]:
     """Row ``row`` of ``table`` as plain-text cells (column key -> text)."""
-    from lh_bench.reports.render import format_cell
+    from lh_bench.reports.table_formats import format_cell
 
     return {c.key: format_cell(table.rows[row].cells.get(c.key), "text") for c in table.columns}
 

@@ -420,12 +420,12 @@ def test_protocol_wrapper_returns_noop_off_turn_and_checks_shapes():
 
 
 # ------------------------------------------------------------------------------------------------ scores
-# Walton-Rivers agents, 2-player self-play with bomb score 0: hle-engine.md 4.2 measured the HLE port of these rule
-# lists at Internal 10.15, Outer 13.91, IGGI 15.72, Van den Bergh 16.04, Piers 17.07 (s.e. <= 0.15), Legal Random
-# and Flawed 0.00 (every game bombs out). Our rules are re-implemented from the rule descriptions, not ported: the
-# port's notes say its OsawaDiscard differs from the Java one and its TellMostInformation never fires, and the
-# inference of our PlaySafe/PlayProbablySafe counts visible copies. So we accept the port's figure +- 2.5 points
-# (about 15%), plus the orderings the rule lists imply: random-attribute hints (Internal) waste more hints than
+# Walton-Rivers agents, 2-player self-play with bomb score 0: the HLE port of these rule lists measures
+# (docs/rules-and-encodings.md) Internal 10.15, Outer 13.91, IGGI 15.72, Van den Bergh 16.04, Piers 17.07 (s.e. <=
+# 0.15), Legal Random and Flawed 0.00 (every game bombs out). Our rules are re-implemented from the rule descriptions,
+# not ported: the port's notes say its OsawaDiscard differs from the Java one and its TellMostInformation never fires,
+# and the inference of our PlaySafe/PlayProbablySafe counts visible copies. So we accept the port's figure +- 2.5
+# points (about 15%), plus the orderings the rule lists imply: random-attribute hints (Internal) waste more hints than
 # hinting unknown attributes (Outer), which wastes more than IGGI/Piers' targeted "useful card" hints.
 WR_BANDS = {"internal": 10.15, "outer": 13.91, "iggi": 15.72, "van-den-bergh-port": 16.04, "piers": 17.07}
 

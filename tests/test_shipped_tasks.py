@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from lh_bench.cli import main
+from lh_bench.harness.pool.crossplay import load_default_cp
+from lh_bench.harness.pool.manifest import load_pool
 from lh_bench.harness.task_spec import load_task
-from lh_bench.suite.crossplay import load_default_cp
-from lh_bench.suite.pool import load_pool
 
 TASKS = Path(__file__).resolve().parents[1] / "tasks"
 NAMES = ["easy", "hard", "ten", "smoke"]

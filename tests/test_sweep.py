@@ -20,8 +20,8 @@ CP_IDS = ["legal-random", "outer", "iggi", "piers", "van-den-bergh", "flawed"]
 
 
 def _cp(executor=None, games=24, seed=5):
-    from lh_bench.suite.crossplay import compute_cp
-    from lh_bench.suite.pool import load_pool
+    from lh_bench.harness.pool.crossplay import compute_cp
+    from lh_bench.harness.pool.manifest import load_pool
 
     return compute_cp(load_pool(), CP_IDS, games, seed, use_cache=False, quiet=True, executor=executor)
 
@@ -67,7 +67,7 @@ def test_get_executor_rejects_bad_input(kwargs, message):
 def test_cp_blocks_give_the_same_numbers_inline_and_on_two_workers():
     from lh_bench.agents.rule_games import play_rule_pair
     from lh_bench.agents.rule_pool import get_rule_agent
-    from lh_bench.suite.crossplay import deal_plan
+    from lh_bench.harness.pool.crossplay import deal_plan
 
     inline = _cp()
     with get_executor("local", 2) as ex:

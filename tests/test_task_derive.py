@@ -3,29 +3,33 @@
 from __future__ import annotations
 
 from itertools import combinations
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from lh_bench.cli import main
+from lh_bench.errors import LhBenchError
 from lh_bench.harness import task_spec
+from lh_bench.harness.pool.cp_io import (
+    PAPER_AGENTS,
+    PAPER_CP,
+    method_label,
+    read_agent_table,
+    read_cp_csv,
+    read_method_groups,
+    task_roles,
+)
 from lh_bench.harness.task_derive import (
     DeriveError,
     derive_held_out,
     derive_partners,
-    load_cp_csv,
-    load_groups_csv,
-    load_roles_csv,
     mean_cp,
-    method_name,
     resolve_exclusions,
     symmetrise,
 )
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 LEARNER = "iql_2p_210"
-# original-code.md section 6 (the paper's scripts), an independent source for the roles column of the agent table
+# the paper's scripts (docs/paper-protocol.md), an independent source for the roles column of the agent table
 PAPER_EASY = ["iql_2p_310", "vdn_2p_720", "vdn_2p_7140", "iql_op_2p_710", "vdn_op_2p_729"]
 PAPER_HARD = ["vdn_op_2p_7771", "vdn_2p_726", "vdn_2p_7140", "iql_op_2p_600", "vdn_2p_720"]
 
@@ -138,16 +142,16 @@ def test_held_out_spreads_over_groups():
 def test_cp_csv_errors(tmp_path):
     path = tmp_path / "cp.csv"
     path.write_text(",x,y\nx,1,2\nz,2,1\n")
-    with pytest.raises(DeriveError, match="row 2 is 'z', expected 'y'"):
-        load_cp_csv(path)
+    with pytest.raises(LhBenchError, match="row 2 is 'z', expected 'y'"):
+        read_cp_csv(path)
     path.write_text(",x,y\nx,1,2\n")
-    with pytest.raises(DeriveError, match="2 columns but 1 rows"):
-        load_cp_csv(path)
+    with pytest.raises(LhBenchError, match="2 columns but 1 rows"):
+        read_cp_csv(path)
     path.write_text(",x,y\nx,1,oops\ny,2,1\n")
-    with pytest.raises(DeriveError, match="non-numeric"):
-        load_cp_csv(path)
-    with pytest.raises(DeriveError, match="cannot read"):
-        load_cp_csv(tmp_path / "absent.csv")
+    with pytest.raises(LhBenchError, match="non-numeric"):
+        read_cp_csv(path)
+    with pytest.raises(LhBenchError, match="cannot read"):
+        read_cp_csv(tmp_path / "absent.csv")
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -156,22 +160,20 @@ def test_cp_csv_errors(tmp_path):
 
 @pytest.fixture(scope="module")
 def paper():
-    cp, agents = DATA / "paper_cp_100.csv", DATA / "paper_pool_agents.csv"
-    if not (cp.is_file() and agents.is_file()):
-        pytest.skip(f"the paper's CP matrix / agent table not found in {DATA} (not shipped in the repo)")
-    M, ids = load_cp_csv(cp)
-    return M, ids, load_groups_csv(agents), load_roles_csv(agents), cp, agents
+    cp, agents = PAPER_CP, PAPER_AGENTS
+    M, ids = read_cp_csv(cp)
+    return M, ids, read_method_groups(agents), task_roles(read_agent_table(agents)), cp, agents
 
 
 def test_paper_groups_match_agent_names(paper):
     M, ids, groups, *_ = paper
     assert M.shape == (100, 100) and len(groups) == 100
-    # naming convention {method}_2p_{seed} (original-code.md section 5): an independent source of the method
+    # naming convention {method}_2p_{seed} (docs/paper-protocol.md): an independent source of the method
     for agent, group in groups.items():
         assert group == agent.split("_2p_")[0].upper().replace("_", "+"), agent
     sizes = {g: list(groups.values()).count(g) for g in set(groups.values())}
     assert sizes == {g: 10 for g in sizes} and len(sizes) == 10
-    assert method_name("vdn", 1, 1, 0.25) == "SAD+AUX+OP"
+    assert method_label("vdn", 1, 1, 0.25) == "SAD+AUX+OP"
 
 
 def test_paper_roles_recovered(paper):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import hashlib
-import sys
 import textwrap
 from pathlib import Path
 
@@ -18,7 +17,6 @@ from lh_bench.harness import task_spec
 from lh_bench.harness.task_spec import (
     PoolInfo,
     TaskSpecError,
-    TaskSpecWarning,
     load_task,
     validate_task_file,
     validate_task_text,
@@ -261,7 +259,7 @@ def test_every_budget_has_the_same_keys():
     for name, preset in task_spec.DEFAULT_BUDGETS.items():
         # paper takes eval_every / eval_games / few_shot_updates from the evaluation section
         assert set(preset) | set(task_spec.EVAL_LINKED) == keys, name
-    paper = task_spec.DEFAULT_BUDGETS["paper"]  # original-code.md sections 3 and 7
+    paper = task_spec.DEFAULT_BUDGETS["paper"]  # docs/paper-protocol.md#hyperparameters-of-the-released-scripts
     assert (paper["epochs_per_task"], paper["updates_per_epoch"], paper["batch_size"]) == (500, 200, 32)
     assert (paper["replay_buffer_size"], paper["burn_in"]) == (32768, 10000)
 
@@ -311,14 +309,15 @@ def test_known_agents_as_predicate(tmp_path):
     ]
 
 
-def test_missing_pool_skips_id_check_with_warning(tmp_path, monkeypatch, capsys):
-    monkeypatch.setitem(sys.modules, "lh_bench.suite.pool", None)  # as if the module did not exist
-    path = write_spec(tmp_path, GOOD.replace("flawed]", "whoever]"))
-    with pytest.warns(TaskSpecWarning, match="not available"):
-        assert validate_task_file(path) == []
-    code, out, err = run_validate(capsys, path)
-    assert code == 0 and out.strip() == "ok: 1 task(s) valid"
-    assert err.count("warning:") == 1 and "lh_bench.suite.pool is not available" in err
+def test_a_corrupt_pool_manifest_is_an_error_not_a_skipped_check(tmp_path, monkeypatch):
+    from lh_bench.harness.pool import manifest
+
+    bad = tmp_path / "pool.yaml"
+    bad.write_text("agents: [unclosed\n")
+    monkeypatch.setattr(manifest, "MANIFEST_PATH", bad)
+    path = write_spec(tmp_path, GOOD)
+    with pytest.raises(task_spec.LhBenchError, match="not valid YAML"):
+        validate_task_file(path)
 
 
 def test_internal_error_has_no_traceback_unless_debug(tmp_path, capsys, monkeypatch, fake_pool):

@@ -35,7 +35,7 @@ def register(subparsers) -> None:
 
 
 def run_update(args: argparse.Namespace) -> int:
-    from lh_bench.reports.baseline_suite import update
+    from lh_bench.regression import update
 
     stored = update(args.dir, args.agents)
     for path in stored:
@@ -45,7 +45,7 @@ def run_update(args: argparse.Namespace) -> int:
 
 
 def run_check(args: argparse.Namespace) -> int:
-    from lh_bench.reports.baseline_suite import check
+    from lh_bench.regression import check
     from lh_bench.reports.compare import render_comparison
 
     res = check(args.dir, args.mode, args.keep)

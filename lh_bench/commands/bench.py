@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import json
 
-from tabulate import tabulate
-
 
 def register(sub) -> None:
     p = sub.add_parser("bench", help="measure speed (engine vs HLE; R2D2 training)")
@@ -23,6 +21,8 @@ def register(sub) -> None:
 
 
 def run_engine(args) -> int:
+    from tabulate import tabulate
+
     from lh_bench.suite.bench import run_engine_benchmark
 
     res = run_engine_benchmark(tuple(args.batches), args.seconds, with_hle=not args.no_hle)

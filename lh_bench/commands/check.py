@@ -40,8 +40,8 @@ def _usage(parser: argparse.ArgumentParser) -> int:
 
 
 def run_agent(args: argparse.Namespace) -> int:
-    from lh_bench.harness.agent_loading import load_policy
     from lh_bench.harness.conformance import check_policy
+    from lh_bench.harness.pool import load_agent
 
     if args.games is None:
         args.games = 8 if getattr(args, "learner", False) else 16
@@ -51,7 +51,7 @@ def run_agent(args: argparse.Namespace) -> int:
         raise LhBenchError(f"--seed must be >= 0, got {args.seed}", 2)
     if getattr(args, "learner", False):
         return run_learner(args)
-    report = check_policy(lambda: load_policy(args.spec), games=args.games, seed=args.seed, name=args.spec)
+    report = check_policy(lambda: load_agent(args.spec), games=args.games, seed=args.seed, name=args.spec)
     if args.json:
         print(json.dumps(report.to_dict(), indent=2))
     else:
@@ -77,7 +77,8 @@ def run_learner(args: argparse.Namespace) -> int:
     smoke budget with small burn-ins, the 2-player GameConfig, encoding sad, device cpu, no initial learner)."""
     from lh_bench.harness.agent_loading import load_policy
     from lh_bench.harness.conformance import check_learner
-    from lh_bench.harness.continual import _accepted
+    from lh_bench.harness.continual import accepted_keywords
+    from lh_bench.harness.pool import load_agent
     from lh_bench.suite import GameConfig
 
     if args.updates < 0:
@@ -92,7 +93,9 @@ def run_learner(args: argparse.Namespace) -> int:
     }
 
     def factory(seed: int):
-        return load_policy(args.spec, **_accepted(args.spec, {"seed": int(seed), **offered}))
+        if ":" not in args.spec:  # a pool id: built by the pool (a policy, which the checks then reject)
+            return load_agent(args.spec)
+        return load_policy(args.spec, **accepted_keywords(args.spec, {"seed": int(seed), **offered}))
 
     report = check_learner(factory, games=args.games, seed=args.seed, updates=args.updates, name=args.spec)
     if args.json:

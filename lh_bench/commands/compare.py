@@ -15,7 +15,7 @@ from lh_bench.errors import LhBenchError
 
 
 def register(subparsers) -> None:
-    from lh_bench.reports.compare import DEFAULT_ABS_TOL, DEFAULT_EXACT_TOL, DEFAULT_K
+    from lh_bench.reports.tolerance import DEFAULT_ABS_TOL, DEFAULT_EXACT_TOL, DEFAULT_K
 
     p = subparsers.add_parser(
         "compare",
@@ -61,9 +61,10 @@ def parse_tolerance(items: list[str] | None):
 
 
 def run(args: argparse.Namespace) -> int:
-    from lh_bench.reports.compare import DEFAULT_ABS_TOL, Tolerance, compare_groups, render_comparison
+    from lh_bench.reports.compare import compare_groups, render_comparison
     from lh_bench.reports.grouping import group_runs
     from lh_bench.reports.results_io import load_sources
+    from lh_bench.reports.tolerance import DEFAULT_ABS_TOL, Tolerance
 
     if not args.k >= 0:
         raise LhBenchError(f"--k must be >= 0, got {args.k}", 2)

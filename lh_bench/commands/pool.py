@@ -5,8 +5,6 @@ from __future__ import annotations
 import json
 import sys
 
-from tabulate import tabulate
-
 from lh_bench.errors import LhBenchError
 
 
@@ -27,7 +25,7 @@ def register(sub) -> None:
     q.add_argument("--seed", type=int, default=0)
     q.add_argument("--agents", nargs="+", help="pool ids (default: every agent)")
     q.add_argument("--out", help="write the mean matrix to this CSV (s.e.m. to *_sem.csv)")
-    q.add_argument("--ship", action="store_true", help="write the default pool's shipped matrix in suite/data/")
+    q.add_argument("--ship", action="store_true", help="write the default pool's shipped matrix (harness/pool/data/)")
     q.add_argument("--no-cache", action="store_true")
     q.add_argument("--quiet", action="store_true")
     from lh_bench.harness.executor import add_executor_arguments
@@ -36,6 +34,11 @@ def register(sub) -> None:
     q.set_defaults(func=cmd_cp)
 
     q = what.add_parser("stats", help="SP, Intra-CP and Inter-CP per agent and per group")
+    q.add_argument(
+        "--paper",
+        action="store_true",
+        help="the paper's published 100x100 matrix with its method groups and its 20 held-out agents (shipped)",
+    )
     q.add_argument("--cp", help="CP matrix CSV (default: the shipped one)")
     q.add_argument("--groups", default="family", help="family|method, or a CSV agent table like the paper's")
     q.add_argument("--held-out", nargs="+", help="held-out ids for Inter-CP (default: all agents of other groups)")
@@ -51,26 +54,24 @@ def register(sub) -> None:
 
     q = what.add_parser("manifest", help="regenerate the pool manifest from the registry and the shipped matrix")
     g = q.add_mutually_exclusive_group()
-    g.add_argument("--write", action="store_true", help="write suite/pool_manifest.yaml")
+    g.add_argument("--write", action="store_true", help="write harness/pool/pool_manifest.yaml")
     g.add_argument("--check", action="store_true", help="exit 1 if the shipped manifest is out of date")
     q.set_defaults(func=cmd_manifest)
 
-    try:
-        from lh_bench.commands.pool_train import register_train
-    except ModuleNotFoundError as exc:  # the R2D2 trainer is optional until it ships
-        if exc.name != "lh_bench.commands.pool_train":
-            raise
-    else:
-        register_train(what)
+    from lh_bench.commands.pool_train import register_train
+
+    register_train(what)
 
 
 def _pool():
-    from lh_bench.suite.pool import load_pool
+    from lh_bench.harness.pool.manifest import load_pool
 
     return load_pool()
 
 
 def cmd_list(args) -> int:
+    from tabulate import tabulate
+
     pool = _pool()
     rows = [a.to_dict() for a in pool.agents.values()]
     if args.json:
@@ -94,14 +95,16 @@ def cmd_show(args) -> int:
 
 
 def cmd_cp(args) -> int:
-    from lh_bench.suite.crossplay import DEFAULT_CP_PATH, DEFAULT_SEM_PATH, compute_cp
+    from tabulate import tabulate
+
+    from lh_bench.harness.pool.crossplay import DEFAULT_CP_PATH, DEFAULT_SEM_PATH, compute_cp
 
     pool = _pool()
     if args.ship and args.agents:
         raise LhBenchError("--ship computes the matrix of every pool agent; drop --agents")
     reuse = None
     if args.ship and DEFAULT_CP_PATH.exists():
-        from lh_bench.suite.crossplay import load_default_cp
+        from lh_bench.harness.pool.crossplay import load_default_cp
 
         reuse = load_default_cp()
     from lh_bench.harness.executor import executor_from_args
@@ -130,8 +133,8 @@ def cmd_cp(args) -> int:
 
 
 def _matrix_and_groups(cp_path, groups_arg):
-    from lh_bench.suite import cp_stats
-    from lh_bench.suite.crossplay import load_cp_csv, load_default_cp
+    from lh_bench.harness.pool.cp_io import read_method_groups
+    from lh_bench.harness.pool.crossplay import load_cp_csv, load_default_cp
 
     m = load_cp_csv(cp_path) if cp_path else load_default_cp()
     if groups_arg in ("family", "method"):
@@ -145,8 +148,7 @@ def _matrix_and_groups(cp_path, groups_arg):
             )
         groups = {i: known[i] for i in m.ids}
     else:
-        table = cp_stats.load_agent_table(groups_arg)
-        groups = cp_stats.method_groups(table)
+        groups = read_method_groups(groups_arg)
         missing = [i for i in m.ids if i not in groups]
         if missing:
             raise LhBenchError(f"{groups_arg}: no entry for agent(s) {', '.join(missing[:5])}")
@@ -154,8 +156,17 @@ def _matrix_and_groups(cp_path, groups_arg):
 
 
 def cmd_stats(args) -> int:
-    from lh_bench.suite import cp_stats
+    from tabulate import tabulate
 
+    from lh_bench.harness.pool import cp_io, cp_stats
+
+    if args.paper:
+        if args.cp:
+            raise LhBenchError("--paper and --cp exclude each other", 2)
+        args.cp = str(cp_io.PAPER_CP)
+        args.groups = str(cp_io.PAPER_AGENTS)
+        if not args.held_out:
+            args.held_out = cp_io.agents_with_role(cp_io.read_agent_table(cp_io.PAPER_AGENTS))
     m, groups = _matrix_and_groups(args.cp, args.groups)
     held = args.held_out
     if held:
@@ -204,8 +215,8 @@ def cmd_heatmap(args) -> int:
 
 
 def cmd_manifest(args) -> int:
-    from lh_bench.suite.crossplay import DEFAULT_CP_PATH, load_default_cp
-    from lh_bench.suite.pool import MANIFEST_PATH, build_manifest, manifest_text
+    from lh_bench.harness.pool.crossplay import DEFAULT_CP_PATH, load_default_cp
+    from lh_bench.harness.pool.manifest import MANIFEST_PATH, build_manifest, manifest_text
 
     sp = None
     if DEFAULT_CP_PATH.exists():

@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import os
 import shlex
-import subprocess
 import sys
 from pathlib import Path
 
@@ -66,7 +65,7 @@ def _parse_value(text: str):
 
 
 def build_config(args):
-    from lh_bench.agents.r2d2_config import PRESETS, make_config, parse_method
+    from lh_bench.agents.r2d2.config import PRESETS, make_config, parse_method
 
     if args.budget not in PRESETS:
         raise LhBenchError(f"--budget must be one of {', '.join(PRESETS)}, got {args.budget!r}", 2)
@@ -90,23 +89,6 @@ def agent_id(cfg, seed: int) -> str:
     return f"r2d2-{cfg.method_name.replace('_', '-')}-t{cfg.type}-s{seed}"
 
 
-def git_commit() -> str:
-    root = Path(__file__).resolve().parents[2]
-    try:
-        head = subprocess.run(
-            ["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10, check=True
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
-            capture_output=True,
-            text=True,
-            timeout=10,
-        ).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    return head + ("+dirty" if dirty else "")
-
-
 def command_line(args) -> str:
     parts = ["lh-bench", "pool", "train", "--method", args.method, "--type", str(args.type), "--seed", str(args.seed)]
     parts += ["--budget", args.budget, "--init", args.init, "--out", args.out]
@@ -119,10 +101,11 @@ def command_line(args) -> str:
 
 def manifest_entry(args, cfg, res, aid: str, weights: Path, sha: str, commit: str | None = None) -> dict:
     """The ``learned.yaml`` entry; ``commit``: the code version when training started (default: now)."""
-    from lh_bench.suite.pool import SUITE_DIR
+    from lh_bench.harness.pool.manifest import POOL_DIR
+    from lh_bench.provenance import git_commit
 
     try:
-        rel = os.path.relpath(weights.resolve(), SUITE_DIR)
+        rel = os.path.relpath(weights.resolve(), POOL_DIR)
     except ValueError:
         rel = str(weights.resolve())
     sp = res.self_play
@@ -172,9 +155,11 @@ def merge_manifest(path: Path, entry: dict) -> None:
 
 
 def run_train(args) -> int:
+    from lh_bench.provenance import git_commit
+
     cfg = build_config(args)
-    from lh_bench.agents.r2d2_agent import save_weights
-    from lh_bench.harness.selfplay import parse_init, train_selfplay
+    from lh_bench.agents.r2d2.agent import save_weights
+    from lh_bench.agents.r2d2.selfplay import parse_init, train_selfplay
 
     parse_init(args.init)  # fail early on a bad teacher id
     if args.seed < 0:

@@ -57,8 +57,8 @@ def _tables(spec: str) -> list[int]:
 
 def run(args: argparse.Namespace) -> int:
     from lh_bench.reports.grouping import group_runs
-    from lh_bench.reports.render import render
     from lh_bench.reports.results_io import load_sources
+    from lh_bench.reports.table_formats import render
     from lh_bench.reports.tables import table1, table2
 
     if not 0 <= args.digits <= 8:

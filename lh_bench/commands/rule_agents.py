@@ -5,9 +5,6 @@ from __future__ import annotations
 import json
 import time
 
-import numpy as np
-from tabulate import tabulate
-
 from lh_bench.errors import LhBenchError
 
 
@@ -70,6 +67,8 @@ def _positive(n: int, what: str) -> int:
 
 
 def cmd_list(args) -> int:
+    from tabulate import tabulate
+
     from lh_bench.agents.rule_pool import RULE_AGENTS
 
     rows = [[s.id, s.family, s.code, s.description] for s in RULE_AGENTS.values()]
@@ -78,6 +77,9 @@ def cmd_list(args) -> int:
 
 
 def cmd_selfplay(args) -> int:
+    import numpy as np
+    from tabulate import tabulate
+
     from lh_bench.agents.rule_games import play_rule_matrix, standard_games
     from lh_bench.suite.rules import OUT_OF_LIFE_TOKENS, GameConfig
 
@@ -115,6 +117,9 @@ def cmd_selfplay(args) -> int:
 
 
 def cmd_crossplay(args) -> int:
+    import numpy as np
+    from tabulate import tabulate
+
     from lh_bench.agents.rule_games import cp_structure, cross_play_means
 
     specs = _specs(args)
@@ -155,6 +160,7 @@ def cmd_crossplay(args) -> int:
 
 def cmd_bench(args) -> int:
     import numba
+    import numpy as np
 
     from lh_bench.agents.rule_games import play_rule_matrix, standard_games
     from lh_bench.agents.rule_pool import RULE_AGENTS

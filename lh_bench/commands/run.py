@@ -9,10 +9,8 @@ one line naming the agent, the task and the step (exit code 1); the directory st
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
-import warnings
 from pathlib import Path
 
 from lh_bench.errors import LhBenchError
@@ -49,19 +47,16 @@ def register(subparsers) -> None:
 
 
 def _known_agents():
-    """Accept MODULE:CLASS / FILE.py:CLASS agents and the pool's ids (any id when no pool is available)."""
-    try:
-        from lh_bench.suite.pool import load_pool
+    """Accept MODULE:CLASS / FILE.py:CLASS agents and the pool's ids."""
+    from lh_bench.harness.pool import load_pool
 
-        ids = frozenset(load_pool().ids)
-    except Exception:
-        return lambda agent: True
+    ids = frozenset(load_pool().ids)
     return lambda agent: ":" in agent or agent in ids
 
 
 def run(args: argparse.Namespace) -> int:
     from lh_bench.harness.continual import ContinualHarness, RunSettings
-    from lh_bench.harness.evaluate import AgentError
+    from lh_bench.harness.play import AgentError
     from lh_bench.harness.run_dir import RunDir, build_manifest
     from lh_bench.harness.task_spec import load_task
 
@@ -69,9 +64,7 @@ def run(args: argparse.Namespace) -> int:
         raise LhBenchError(f"--seed must be >= 0, got {args.seed}", 2)
     if args.timeout is not None and not args.timeout > 0:
         raise LhBenchError(f"--timeout must be > 0 seconds, got {args.timeout}", 2)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        spec = load_task(args.task, known_agents=_known_agents())
+    spec = load_task(args.task, known_agents=_known_agents())
     budget = spec.budget(args.budget)
     seeds = [args.seed] if args.seed is not None else list(spec.seeds.train[: budget.runs])
     out = Path(args.out) if args.out else Path("runs") / f"{spec.id}-{budget.name}-{'-'.join(map(str, seeds))}"
@@ -108,8 +101,6 @@ def run(args: argparse.Namespace) -> int:
     try:
         results = harness.run(resume=args.resume)
     except AgentError as exc:
-        if progress:
-            progress.close()
         run_dir.events.append({"event": "error", "message": str(exc), "time": round(time.time(), 3)})
         raise LhBenchError(f"{exc} (run directory {out} is resumable with --resume)", exc.exit_code) from exc
     finally:
@@ -147,29 +138,19 @@ def summary(results: dict, path: Path) -> str:
     return "\n".join(lines)
 
 
-def _clock(seconds: float) -> str:
-    if not math.isfinite(seconds):
-        return "--:--"
-    s = int(round(seconds))
-    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"
-
-
 class Progress:
-    """Progress on stderr from harness events: a bar with ETAs per task and overall (one line per evaluation
-    when stderr is not a terminal)."""
-
-    WIDTH = 24
+    """Progress on stderr from harness events: a ``tqdm`` bar over every epoch of the run (on a terminal), a line
+    per task start and resume, and a line per evaluation with the zero-shot scores."""
 
     def __init__(self, seeds: int, tasks: int, epochs: int, stream=None):
+        from tqdm import tqdm
+
         self.stream = stream or sys.stderr
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self.seeds, self.tasks, self.epochs = seeds, tasks, epochs
-        self.total = seeds * tasks * epochs
         self.seed_index = 0
-        self.t0 = time.monotonic()
-        self.first_done: int | None = None
-        self.done = 0
-        self.shown = False
+        self.bar = tqdm(total=seeds * tasks * epochs, unit="epoch", file=self.stream, dynamic_ncols=True,
+                        disable=None, leave=False)  # fmt: skip
+        self.write = tqdm.write
 
     def __call__(self, event: dict) -> None:
         kind = event.get("event")
@@ -181,46 +162,15 @@ class Progress:
             self._line(f"seed {event.get('seed')}: task {event['task'] + 1}/{self.tasks} with {event['partner']}")
         elif kind == "epoch":
             k, e = int(event["task"]), int(event["epoch"])
-            self.done = (self.seed_index * self.tasks + k) * self.epochs + e
-            if self.first_done is None:
-                self.first_done, self.t0 = self.done - 1, time.monotonic() - float(event.get("seconds", 0.0))
-            self._bar(k, e)
-        elif kind == "evaluation" and not self.tty:
+            self.bar.n = (self.seed_index * self.tasks + k) * self.epochs + e
+            self.bar.set_description(f"seed {self.seed_index + 1}/{self.seeds} task {k + 1}/{self.tasks}", False)
+            self.bar.refresh()
+        elif kind == "evaluation":
             zs = ", ".join(f"{v:.2f}" for v in event.get("zero_shot") or [])
-            self._line(f"  task {event['task'] + 1} epoch {event['epoch']}: zero-shot [{zs}]  {self._etas(event)}")
-
-    def _rate(self) -> float:
-        n = self.done - (self.first_done or 0)
-        return (time.monotonic() - self.t0) / n if n > 0 else float("nan")
-
-    def _etas(self, event: dict) -> str:
-        rate = self._rate()
-        left_task = self.epochs - int(event.get("epoch", 0))
-        return f"task ETA {_clock(rate * left_task)}, overall ETA {_clock(rate * (self.total - self.done))}"
-
-    def _bar(self, k: int, e: int) -> None:
-        if not self.tty:
-            return
-        frac = self.done / self.total if self.total else 1.0
-        fill = int(round(self.WIDTH * frac))
-        bar = "#" * fill + "-" * (self.WIDTH - fill)
-        text = (
-            f"\rseed {self.seed_index + 1}/{self.seeds} task {k + 1}/{self.tasks} epoch {e}/{self.epochs} "
-            f"[{bar}] {100 * frac:3.0f}%  {self._etas({'epoch': e})}"
-        )
-        self.stream.write(text.ljust(100))
-        self.stream.flush()
-        self.shown = True
+            self._line(f"  task {event['task'] + 1} epoch {event['epoch']}: zero-shot [{zs}]")
 
     def _line(self, text: str) -> None:
-        if self.shown:
-            self.stream.write("\n")
-            self.shown = False
-        self.stream.write(text + "\n")
-        self.stream.flush()
+        self.write(text, file=self.stream)
 
     def close(self) -> None:
-        if self.shown:
-            self.stream.write("\n")
-            self.stream.flush()
-            self.shown = False
+        self.bar.close()

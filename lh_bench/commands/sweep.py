@@ -8,7 +8,6 @@ cells are skipped and unfinished ones resumed, so rerunning a sweep continues it
 from __future__ import annotations
 
 import sys
-from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 from lh_bench.errors import LhBenchError
@@ -58,6 +57,8 @@ def run(args) -> int:
     if args.workers is None and args.backend == "local":
         args.workers = max(1, min(todo, _cores()))
     executor = executor_from_args(args, device=spec.device) if todo else None
+    from concurrent.futures.process import BrokenProcessPool
+
     try:
         outcomes = sw.run_sweep(cells, executor, out, on_result=show)
     except BrokenProcessPool as exc:

@@ -8,12 +8,9 @@ validated before it is written.
 from __future__ import annotations
 
 import argparse
-import hashlib
 import shlex
 import sys
 from pathlib import Path
-
-import yaml
 
 from lh_bench.errors import LhBenchError
 
@@ -90,29 +87,27 @@ def _command_line(args: argparse.Namespace) -> str:
 
 
 def _matrix_and_groups(args: argparse.Namespace, pool) -> tuple:
-    from lh_bench.harness import task_derive, task_spec
+    from lh_bench.files import sha256_file
+    from lh_bench.harness import task_spec
+    from lh_bench.harness.pool.cp_io import read_cp_csv, read_method_groups
 
-    try:
-        if args.cp:
-            M, ids = task_derive.load_cp_csv(args.cp)
-            cp_sha = hashlib.sha256(Path(args.cp).read_bytes()).hexdigest()
-        else:
-            try:
-                M, ids = task_spec.default_cp_matrix()
-            except LhBenchError as exc:
-                raise LhBenchError(f"no default CP matrix ({exc}): give --cp FILE", 2) from None
-            cp_sha = None
-        if args.groups:
-            groups = task_derive.load_groups_csv(args.groups)
-        else:
-            groups = pool.groups if not args.cp else None
-    except task_derive.DeriveError as exc:
-        raise LhBenchError(str(exc), 2) from None
+    if args.cp:
+        M, ids = read_cp_csv(args.cp)
+        cp_sha = sha256_file(args.cp)
+    else:
+        M, ids = task_spec.default_cp_matrix()
+        cp_sha = None
+    if args.groups:
+        groups = read_method_groups(args.groups)
+    else:
+        groups = pool.groups if not args.cp else None
     return M, ids, groups, cp_sha
 
 
 def make_spec_text(args: argparse.Namespace) -> str:
     """The YAML text of the derived task (validated); raises LhBenchError on bad input."""
+    import yaml
+
     from lh_bench.harness import task_derive, task_spec
 
     if args.partners < 1:

@@ -1,14 +1,13 @@
 """``lh-bench validate TASK.yaml...``: check task specs (see :mod:`lh_bench.harness.task_spec`).
 
 Every error goes to stderr as one ``FILE: FIELD.PATH: message`` line; exit 2 if there is any, else
-``ok: N task(s) valid`` on stdout and exit 0. Agent ids are checked against ``lh_bench.suite.pool`` when it exists.
+``ok: N task(s) valid`` on stdout and exit 0. Agent ids are checked against the shipped pool.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-import warnings
 
 
 def register(subparsers) -> None:
@@ -24,24 +23,18 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from lh_bench.harness.task_spec import ROOT, TaskSpecWarning, resolve_known_agents, validate_task_file
+    from lh_bench.harness.task_spec import ROOT, resolve_known_agents, validate_task_file
 
     debug = bool(getattr(args, "debug", False))
-    known, warning = resolve_known_agents(None)
-    if warning:
-        print(f"lh-bench: warning: {warning}", file=sys.stderr)
+    known = resolve_known_agents(None)
     bad_files = 0
     for path in args.tasks:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", TaskSpecWarning)
-            try:
-                errors = validate_task_file(path, known_agents=known if known is not None else _anything)
-            except Exception as exc:  # never a traceback for a user's file, unless --debug
-                if debug:
-                    raise
-                errors = [f"{path}: {ROOT}: internal error while validating ({type(exc).__name__}: {exc})"]
-        for w in caught:
-            print(f"lh-bench: warning: {w.message}", file=sys.stderr)
+        try:
+            errors = validate_task_file(path, known_agents=known)
+        except Exception as exc:  # never a traceback for a user's file, unless --debug
+            if debug:
+                raise
+            errors = [f"{path}: {ROOT}: internal error while validating ({type(exc).__name__}: {exc})"]
         for line in errors:
             print(line, file=sys.stderr)
         bad_files += bool(errors)
@@ -50,8 +43,3 @@ def run(args: argparse.Namespace) -> int:
         return 2
     print(f"ok: {len(args.tasks)} task(s) valid")
     return 0
-
-
-def _anything(_agent_id: str) -> bool:
-    """Id check used when no pool is available (the warning has been printed once already)."""
-    return True

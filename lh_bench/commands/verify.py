@@ -9,9 +9,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..errors import LhBenchError
-from ..suite.hle_oracle import HleUnavailableError, load_pyhanabi
-from ..suite.verify import verify_engine
+from lh_bench.errors import LhBenchError
 
 
 def register(subparsers) -> None:
@@ -42,6 +40,9 @@ def run_engine(args: argparse.Namespace) -> int:
         raise LhBenchError(f"--players must be in 2..5, got {args.players}", 2)
     if args.seed < 0:
         raise LhBenchError(f"--seed must be >= 0, got {args.seed}", 2)
+    from lh_bench.suite.hle_oracle import HleUnavailableError, load_pyhanabi
+    from lh_bench.suite.verify import verify_engine
+
     try:
         load_pyhanabi()
         result = verify_engine(args.games, players=args.players, seed=args.seed)

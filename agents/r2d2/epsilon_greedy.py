@@ -3,8 +3,8 @@
 :func:`epsilon_greedy` is the rule as plain code: the caller draws the uniforms from its NumPy generator
 (``u = rng.random(N)``, ``noise = rng.random((N, A))``), so the actions are those of the NumPy expression
 ``np.where(u < eps, (noise * legal).argmax(1), greedy)``. The act loop computes the same rule without drawing
-the uniforms no row reads (:meth:`lh_bench.agents.r2d2_agent.R2D2Agent.explore_actions`,
-:mod:`lh_bench.agents.pcg64_stream`); the tests hold it to this function.
+the uniforms no row reads (:func:`lh_bench.agents.r2d2.acting.explore_actions`,
+:mod:`lh_bench.agents.r2d2.pcg64_stream`); the tests hold it to this function.
 """
 
 from __future__ import annotations

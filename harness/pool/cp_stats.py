@@ -1,4 +1,4 @@
-"""Cross-play (CP) statistics of a pool, as the paper's notebook computes them (original-code.md §4.4).
+"""Cross-play (CP) statistics of a pool, as the paper's notebook computes them (docs/paper-protocol.md).
 
 Conventions (shape contracts, rliable style; every function is pure):
 
@@ -20,27 +20,17 @@ Per agent ``a`` with group ``G(a)``:
 Per group: SP = mean of the diagonal of the block; Intra = mean over all off-diagonal pairs of the block (equal
 to the mean of the per-agent Intra-CP); Inter = mean of the per-agent Inter-CP.
 
-Loaders read the paper's CSV files (ids in the header and the first column) and its agent table
-(``paper_pool_agents.csv``); the 10 method names are derived from ``train_method``, ``sad``, ``other_play`` and
-``aux_pred_weight``.
+The files these functions read come from :mod:`lh_bench.harness.pool.cp_io`.
 """
 
 from __future__ import annotations
 
-import csv
-import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from lh_bench.errors import LhBenchError
-
 METHODS = ("IQL", "IQL+AUX", "IQL+OP", "SAD", "SAD+AUX", "SAD+AUX+OP", "SAD+OP", "VDN", "VDN+AUX", "VDN+OP")
-HELD_OUT_ROLE = "interCP_test20"  # the 20 agents of tools/testing.sh (Inter-CP and GIS)
-UNSEEN_ROLE = "unseen20"  # the notebook-only alternative list
-SHARED_DATA_ENV = "LH_BENCH_SHARED_DATA"
 
 
 # --------------------------------------------------------------------------------------------- validation
@@ -203,89 +193,3 @@ def group_cp(M, ids: Sequence[str], groups, held_out=None, include_self: bool = 
             )
         )
     return out
-
-
-# --------------------------------------------------------------------------------------------- loading
-def load_cp_csv(path) -> tuple[np.ndarray, list[str]]:
-    """Read a CP matrix CSV (ids in the header row and the first column, same order) -> (float64[N, N], ids)."""
-    path = Path(path)
-    try:
-        with path.open(newline="") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise LhBenchError(f"{path}: cannot read the CP matrix ({exc.strerror or exc})", 2) from exc
-    rows = [r for r in rows if r]
-    if len(rows) < 2:
-        raise LhBenchError(f"{path}: expected a header row of ids and one row per agent", 2)
-    ids = [c.strip() for c in rows[0][1:]]
-    if len(set(ids)) != len(ids):
-        raise LhBenchError(f"{path}: duplicate ids in the header", 2)
-    body = rows[1:]
-    row_ids = [r[0].strip() for r in body]
-    if row_ids != ids:
-        raise LhBenchError(f"{path}: the first column must list the header's ids in the same order", 2)
-    M = np.empty((len(ids), len(ids)), dtype=np.float64)
-    for i, r in enumerate(body):
-        if len(r) != len(ids) + 1:
-            raise LhBenchError(f"{path}: row {i + 2} ({r[0]}) has {len(r) - 1} values, expected {len(ids)}", 2)
-        try:
-            M[i] = [float(v) for v in r[1:]]
-        except ValueError as exc:
-            raise LhBenchError(f"{path}: row {i + 2} ({r[0]}): {exc}", 2) from exc
-    if not np.isfinite(M).all():
-        raise LhBenchError(f"{path}: the matrix holds NaN or inf", 2)
-    return M, ids
-
-
-def method_name(train_method: str, sad, other_play, aux_pred_weight) -> str:
-    """IQL / VDN / SAD (``sad`` set; SAD agents are trained as VDN) + ``+AUX`` (aux weight > 0) + ``+OP``."""
-    base = "SAD" if int(float(sad)) else str(train_method).strip().upper()
-    if base not in ("IQL", "VDN", "SAD"):
-        raise ValueError(f"unknown train_method {train_method!r}")
-    return base + ("+AUX" if float(aux_pred_weight) > 0 else "") + ("+OP" if int(float(other_play)) else "")
-
-
-def load_agent_table(path) -> dict[str, dict[str, str]]:
-    """``paper_pool_agents.csv`` -> {agent_id: {column: value}} in file order."""
-    path = Path(path)
-    try:
-        with path.open(newline="") as fh:
-            rows = list(csv.DictReader(fh))
-    except OSError as exc:
-        raise LhBenchError(f"{path}: cannot read the agent table ({exc.strerror or exc})", 2) from exc
-    need = {"agent_id", "train_method", "sad", "other_play", "aux_pred_weight"}
-    if not rows or not need <= set(rows[0]):
-        raise LhBenchError(f"{path}: expected columns {', '.join(sorted(need))}", 2)
-    return {r["agent_id"].strip(): r for r in rows}
-
-
-def method_groups(table: Mapping[str, Mapping[str, str]]) -> dict[str, str]:
-    """{agent_id: method name} from an agent table (see :func:`method_name`)."""
-    return {
-        a: method_name(r["train_method"], r["sad"], r["other_play"], r["aux_pred_weight"]) for a, r in table.items()
-    }
-
-
-def roles(table: Mapping[str, Mapping[str, str]]) -> dict[str, tuple[str, ...]]:
-    """{agent_id: role tags}; the ``roles`` column is ';'-separated, each tag's "(source)" suffix dropped."""
-    out = {}
-    for a, r in table.items():
-        tags = [t.strip() for t in (r.get("roles") or "").split(";") if t.strip()]
-        out[a] = tuple(t.split("(", 1)[0].strip() for t in tags)
-    return out
-
-
-def agents_with_role(table: Mapping[str, Mapping[str, str]], role: str = HELD_OUT_ROLE) -> list[str]:
-    """Ids (in table order) tagged ``role``, e.g. the 20 held-out agents (``interCP_test20``)."""
-    return [a for a, tags in roles(table).items() if role in tags]
-
-
-def paper_data_dir() -> Path | None:
-    """Where the paper's CSVs live: ``$LH_BENCH_SHARED_DATA``, else ``<repo root>/../shared/data``; None if absent."""
-    env = os.environ.get(SHARED_DATA_ENV)
-    candidates = [Path(env)] if env else []
-    candidates.append(Path(__file__).resolve().parents[1].parent / "shared" / "data")
-    for c in candidates:
-        if (c / "paper_cp_100.csv").is_file():
-            return c
-    return None

@@ -19,7 +19,7 @@ sad layout, 838 with the greedy section) is rebuilt exactly on every sampled bat
 :func:`lh_bench.suite.packing.sad_from_hle`. :func:`replay_bytes` gives the totals (``lh-bench bench train``
 prints them): the paper's 32,768 sequences of 80 steps take 255 MB for a SAD+AUX agent.
 
-Priorities (original-code.md 1.5): a sequence's priority is ``eta * max_t |td_t| + (1 - eta) * mean_t |td_t|``,
+Priorities (docs/paper-protocol.md): a sequence's priority is ``eta * max_t |td_t| + (1 - eta) * mean_t |td_t|``,
 stored as ``p ** alpha`` in a sum tree; sampling is stratified (one uniform draw in each of B equal segments of
 the total); importance weights ``(size * P(i)) ** -beta`` divided by their batch maximum. A new item enters
 with the largest priority seen so far. When full, the oldest item is overwritten (FIFO ring).

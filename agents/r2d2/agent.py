@@ -11,11 +11,11 @@ any number of rows at once (one row = one seat of one game, with its own recurre
   ``train(n)`` runs n prioritized updates; ``begin_task`` starts a fresh optimiser and replay (as the
   original's continual training does); ``state_dict``/``load_state_dict`` cover weights, optimiser, replay,
   partial episodes, counters and every RNG, so a restored agent continues bit for bit.
-- Self-play training (:mod:`lh_bench.harness.selfplay`) drives ``act_rows`` / ``observe_packed`` on all seats of
-  all games with one network (IQL: each seat its own sequences; VDN: one item per game, the seats' chosen-action
-  Qs summed).
+- Self-play training (:mod:`lh_bench.agents.r2d2.selfplay`) acts and records on all seats of all games with one
+  network through :mod:`lh_bench.agents.r2d2.acting` (IQL: each seat its own sequences; VDN: one item per game,
+  the seats' chosen-action Qs summed).
 
-Loss (original-code.md 1.4): 3-step double-Q targets from the target network, Huber per step summed over
+Loss (docs/paper-protocol.md): 3-step double-Q targets from the target network, Huber per step summed over
 time, IS-weighted mean over the batch, ``+ aux_weight * AUX cross-entropy`` and, in the behaviour-cloning
 warm start, ``+ bc_margin_weight * large-margin loss`` (``max_a[Q(a) + m * (a != a_teacher)] - Q(a_teacher)``
 on the steps where the seat is on turn).
@@ -33,14 +33,14 @@ import torch
 import torch.nn.functional as F
 
 from lh_bench.errors import LhBenchError
-from lh_bench.suite.pool import sha256_file
+from lh_bench.files import sha256_file
 from lh_bench.suite.rules import GameConfig
 
-from .epsilon_greedy import zero_rows
+from . import acting
+from .config import R2D2Config
+from .net import R2D2Net, greedy_from_q
 from .pcg64_stream import PCG64Words
-from .r2d2_config import R2D2Config
-from .r2d2_net import R2D2Net, greedy_from_q
-from .replay import EpisodeBuilder, ItemLayout, SequenceReplay, hle_bits_from_sad, rng_state, set_rng_state
+from .sequence_replay import EpisodeBuilder, ItemLayout, SequenceReplay, hle_bits_from_sad, rng_state, set_rng_state
 
 WEIGHTS_FORMAT = "lh-bench-r2d2/1"
 
@@ -54,43 +54,6 @@ def resolve_device(device: str = "auto") -> torch.device:
     if str(device).startswith("cuda") and not torch.cuda.is_available():
         raise LhBenchError("device cuda requested but torch sees no CUDA device")
     return torch.device(device)
-
-
-class RowContext:
-    """Per-row acting state: recurrent state [S, L, N, H], epsilon per row, the last greedy actions."""
-
-    def __init__(self, net: R2D2Net, rows: int, device):
-        self.rows = int(rows)
-        self.hid = net.initial_state(self.rows, device)
-        self.eps = np.zeros(self.rows, dtype=np.float64)
-        self.greedy = np.full(self.rows, net.out_dim - 1, dtype=np.int64)
-        self._views: tuple | None = None  # (x, legal, x tensor, legal tensor) sharing the arrays' memory
-        self.u = np.zeros(0, dtype=np.float64)  # the last exploring step's per-row uniforms
-
-    def u_buffer(self, n: int) -> np.ndarray:
-        """``u`` as a float64[n] buffer kept between steps."""
-        if self.u.shape[0] != n:
-            self.u = np.empty(n, dtype=np.float64)
-        return self.u
-
-    def tensors(self, x: np.ndarray, legal: np.ndarray, device) -> tuple[torch.Tensor, torch.Tensor]:
-        """``x`` and ``legal`` as float32 tensors on ``device``. On the CPU, arrays that are already contiguous
-        float32 are wrapped without a copy, and a caller that passes the same arrays every step (the
-        self-play actor's buffers) gets the same wrapping tensors back, which see the arrays' new contents."""
-        v = self._views
-        if v is not None and v[0] is x and v[1] is legal:
-            return v[2], v[3]
-        xt = torch.from_numpy(np.ascontiguousarray(x, dtype=np.float32)).to(device)
-        lt = torch.from_numpy(np.ascontiguousarray(legal)).to(device).float()
-        shares = (
-            xt.device.type == "cpu"
-            and isinstance(x, np.ndarray)
-            and isinstance(legal, np.ndarray)
-            and xt.data_ptr() == x.ctypes.data
-            and lt.data_ptr() == legal.ctypes.data
-        )
-        self._views = (x, legal, xt, lt) if shares else None
-        return xt, lt
 
 
 class R2D2Agent:
@@ -129,7 +92,7 @@ class R2D2Agent:
         self.bc_mode = False  # the behaviour-cloning warm start adds the large-margin loss
         self.replay: SequenceReplay | None = None
         self.builder: EpisodeBuilder | None = None
-        self._ctx: RowContext | None = None
+        self._ctx: acting.RowContext | None = None
         self.task_index = -1
 
     # ------------------------------------------------------------------ construction helpers
@@ -176,9 +139,6 @@ class R2D2Agent:
         self.replay, self.builder = None, None
 
     # ------------------------------------------------------------------ acting
-    def new_context(self, rows: int) -> RowContext:
-        return RowContext(self.online, rows, self.device)
-
     def _pin_threads(self) -> None:
         """Re-apply ``torch_threads`` before torch work. Numba's ``omp`` threading layer shares the OpenMP
         runtime with torch, so every parallel Numba kernel (the engine's batch drivers, ``sad_from_hle``) resets
@@ -188,62 +148,15 @@ class R2D2Agent:
         if n > 0 and torch.get_num_threads() != n:
             torch.set_num_threads(n)
 
-    def act_rows(self, x: np.ndarray, legal: np.ndarray, first: np.ndarray, ctx: RowContext, explore: bool):
-        """Actions int64[N] for N rows: ``x`` float32[N, D], ``legal`` [N, A] of 0/1 (uint8, or float32 to save
-        a conversion), ``first`` bool[N].
-
-        Rows with ``first`` start from the zero recurrent state (and draw a new epsilon when exploring). The
-        greedy actions are left in ``ctx.greedy``."""
-        greedy = self.greedy_rows(x, legal, first, ctx, explore)
-        if not explore:
-            return greedy.copy()
-        return self.explore_actions(ctx, greedy, legal, np.empty(greedy.shape[0], dtype=np.int64))
-
-    def greedy_rows(self, x: np.ndarray, legal: np.ndarray, first: np.ndarray, ctx: RowContext, explore: bool):
-        """The first half of :meth:`act_rows`: the new recurrent state and epsilon of ``first`` rows, one network
-        step, the greedy actions int64[N] (also left in ``ctx.greedy``); with ``explore``, :meth:`explore_actions`
-        follows."""
-        self._pin_threads()
-        first = np.asarray(first, dtype=np.bool_)
-        if first.any():
-            f = np.flatnonzero(first)
-            if self._on_cpu and not ctx.hid.requires_grad:
-                zero_rows(ctx.hid.numpy(), first)  # in place, as index_fill_ would (without torch's dispatch)
-            else:
-                ctx.hid.index_fill_(2, torch.from_numpy(f).to(self.device), 0.0)
-            if explore:
-                ctx.eps[f] = self.eps_list[self.rng.integers(0, len(self.eps_list), size=f.shape[0])]
-        xt, lt = ctx.tensors(x, legal, self.device)
-        if torch.is_grad_enabled():
-            with torch.no_grad():
-                greedy, ctx.hid = self.online.act(xt, lt, ctx.hid)
-        else:  # the caller turned autograd off around many steps (SelfPlayActor.run)
-            greedy, ctx.hid = self.online.act(xt, lt, ctx.hid)
-        greedy = greedy.numpy() if self._on_cpu else greedy.cpu().numpy()
-        ctx.greedy = greedy
-        return greedy
-
-    def explore_actions(self, ctx: RowContext, greedy: np.ndarray, legal: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """Epsilon-greedy moves ``out`` int64[N] of the rows with greedy moves ``greedy`` int64[N] and legal masks
-        ``legal`` [N, A]: row n explores when ``u[n] < ctx.eps[n]`` and then takes the first argmax of
-        ``noise[n] * legal[n]``, ``u`` and ``noise`` being the draw ``rng.random(N * (A + 1))`` split as
-        [N] + [N, A]. The generator ends where that draw leaves it, but only the uniforms that are read are
-        computed (:mod:`lh_bench.agents.pcg64_stream`); the u's are left in ``ctx.u``."""
-        words = self._rng_words
-        if words is None or words.rng is not self.rng:  # the generator was replaced (reset, load)
-            words = self._rng_words = PCG64Words(self.rng)
-        words.draw(greedy, ctx.eps, np.ascontiguousarray(legal), ctx.u_buffer(greedy.shape[0]), out)
-        return out
-
     # Policy protocol
     def reset(self, batch_size: int, seed: int) -> None:
-        self._ctx = self.new_context(batch_size)
+        self._ctx = acting.new_context(self, batch_size)
         self.rng = np.random.default_rng([int(seed), 2])
 
     def act(self, obs: np.ndarray, legal: np.ndarray, first: np.ndarray) -> np.ndarray:
         if self._ctx is None or self._ctx.rows != obs.shape[0]:
             self.reset(obs.shape[0], self.seed)
-        return self.act_rows(obs, legal, first, self._ctx, explore=self.mode == "train")
+        return acting.act_rows(self, obs, legal, first, self._ctx, explore=self.mode == "train")
 
     def greedy_action(self) -> np.ndarray:
         if self._ctx is None:
@@ -276,35 +189,7 @@ class R2D2Agent:
         if self.config.aux_weight > 0:
             a = np.zeros((B, self.game.hand_size * 3), np.uint8) if aux_target is None else aux_target
             step["aux"] = np.packbits(np.asarray(a, dtype=np.uint8), axis=-1)[:, None]
-        self.observe_packed(step, first, done, seats=1)
-
-    def _builder_for(self, rows: int, seats: int) -> EpisodeBuilder:
-        b, r = self.builder, self.replay
-        # ensure_replay would change nothing when the builder fits and shares the replay's layout (the hot path)
-        if (
-            b is None
-            or r is None
-            or b.rows != rows
-            or b.layout.seats != seats
-            or not (b.layout is r.layout or b.layout == r.layout)
-        ):
-            self.ensure_replay(seats=seats, rows=rows)
-        return self.builder
-
-    def observe_packed(self, step: dict[str, np.ndarray], first, done, seats: int = 1, rows_per_game: int = 1) -> int:
-        """One step of R rows (fields [R, seats, bytes] packed or [R, seats, bits] unpacked; ``reward``,
-        ``first``, ``done`` per group of ``rows_per_game`` rows; see :meth:`EpisodeBuilder.add`)."""
-        return self._builder_for(step["action"].shape[0], seats).add(step, first, done, self.replay, rows_per_game)
-
-    def observe_begin(self, step: dict[str, np.ndarray], first, seats: int = 1, rows_per_game: int = 1) -> None:
-        """:meth:`observe_packed` in two halves (the self-play actor's hot path): the observation fields of the
-        step (``obs``, ``legal``, optional ``greedy``, ``aux``) now, ..."""
-        self._builder_for(step["obs"].shape[0], seats).begin(step, first, rows_per_game)
-
-    def observe_end(self, action, reward, done, rows_per_game: int = 1) -> int:
-        """... and ``action`` int[R, seats], ``reward``, ``done`` once the move is made (same rows as the
-        :meth:`observe_begin` before it, nothing else in between). Returns the episodes pushed."""
-        return self.builder.end(action, reward, done, self.replay, rows_per_game)
+        acting.observe_rows(self, step, first, done, seats=1)
 
     # ------------------------------------------------------------------ learning
     def loss(self, batch: dict[str, torch.Tensor], weights: torch.Tensor):
@@ -499,7 +384,7 @@ class R2D2Agent:
             self.builder.load_state_dict(d["builder"])
         if "ctx" in d:
             c = d["ctx"]
-            self._ctx = self.new_context(int(c["eps"].shape[0]))
+            self._ctx = acting.new_context(self, int(c["eps"].shape[0]))
             self._ctx.hid = c["hid"].to(self.device)
             self._ctx.eps = c["eps"].numpy().copy()
             self._ctx.greedy = c["greedy"].numpy().copy()

@@ -32,11 +32,11 @@ from pathlib import Path
 import yaml
 
 from lh_bench.errors import LhBenchError
-
-from .compare import DEFAULT_ABS_TOL, DEFAULT_EXACT_TOL, DEFAULT_K, Comparison, Tolerance, compare_groups
-from .figures import slug
-from .grouping import group_runs
-from .results_io import load_sources
+from lh_bench.reports.compare import Comparison, compare_groups
+from lh_bench.reports.figures import slug
+from lh_bench.reports.grouping import group_runs
+from lh_bench.reports.results_io import load_sources
+from lh_bench.reports.tolerance import DEFAULT_ABS_TOL, DEFAULT_EXACT_TOL, DEFAULT_K, Tolerance
 
 BASELINE_DIR = Path(__file__).resolve().parent / "baselines"
 SUITE_FILE = "suite.yaml"
@@ -114,7 +114,7 @@ def _cpu_info() -> tuple[str, str]:
 
 def fingerprint() -> dict:
     """What the exactness of the scores depends on besides the code: CPU, architecture and library versions."""
-    from lh_bench.harness.run_dir import package_versions
+    from lh_bench.provenance import package_versions
 
     v = package_versions()
     model, flags = _cpu_info()

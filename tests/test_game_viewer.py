@@ -1,4 +1,4 @@
-"""``lh-bench replay``: the game record, the hanab.live export (replayed by an independent interpreter) and the
+"""``lh-bench watch``: the game record, the hanab.live export (replayed by an independent interpreter) and the
 HTML viewer driven in headless Chromium."""
 
 import json
@@ -12,7 +12,7 @@ import pytest
 from lh_bench.agents.rule_games import play_rule_pair
 from lh_bench.agents.rule_pool import get_rule_agent
 from lh_bench.cli import main
-from lh_bench.harness.replay import hanablive_json, record_game, replay_html
+from lh_bench.reports.game_viewer import game_page_html, hanablive_json, record_game
 
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 
@@ -82,16 +82,16 @@ def test_hanablive_export_replays_to_the_same_game(agents, seed):
 
 def test_cli_writes_html_hanablive_and_json(tmp_path, capsys):
     page = tmp_path / "g.html"
-    assert main(["replay", "--agents", "piers", "piers", "--seed", "2", "--out", str(page)]) == 0
+    assert main(["watch", "--agents", "piers", "piers", "--seed", "2", "--out", str(page)]) == 0
     html = page.read_text()
     assert html.startswith("<!DOCTYPE html>") and "piers (seat 0)" in html
     assert "src=" not in html and "href=" not in html and "http" not in html  # self-contained: nothing to fetch
     assert "wrote" in capsys.readouterr().out
     hl = tmp_path / "g.json"
-    assert main(["replay", "--agents", "iggi", "piers", "--format", "hanablive", "--out", str(hl)]) == 0
+    assert main(["watch", "--agents", "iggi", "piers", "--format", "hanablive", "--out", str(hl)]) == 0
     assert set(json.loads(hl.read_text())) == {"players", "deck", "actions", "options"}
-    assert main(["replay", "--agents", "iggi", "nope", "--out", str(tmp_path / "x.html")]) == 2
-    assert main(["replay", "--agents", "iggi", "iggi", "--out", str(tmp_path / "missing" / "x.html")]) == 2
+    assert main(["watch", "--agents", "iggi", "nope", "--out", str(tmp_path / "x.html")]) == 2
+    assert main(["watch", "--agents", "iggi", "iggi", "--out", str(tmp_path / "missing" / "x.html")]) == 2
 
 
 def _browser():
@@ -116,7 +116,7 @@ def _browser():
 
 def test_html_viewer_in_headless_chromium(tmp_path, record):
     page = tmp_path / "game.html"
-    page.write_text(replay_html(record))
+    page.write_text(game_page_html(record))
     driver, profile = _browser()
     from selenium.webdriver.common.by import By
     from selenium.webdriver.common.keys import Keys

@@ -14,7 +14,7 @@
   play / discard / colour / rank, ``slot``, ``card``, ``order``, ``scored``, ``target``, ``value``, ``touched``
   slots, ``text``). Hand slot 0 is the oldest card (the engine's order).
 
-:func:`replay_html` renders a record as one HTML page with inline CSS and JavaScript and the record embedded as
+:func:`game_page_html` renders a record as one HTML page with inline CSS and JavaScript and the record embedded as
 JSON (no network): Previous / Next buttons, the arrow keys (Home / End jump to the ends), a slider and a clickable
 move log; it shows both hands (cards coloured, the holder's knowledge under each card, cards touched by the last
 hint outlined), fireworks, discards, tokens, the last move and the score.
@@ -37,10 +37,9 @@ from typing import Any
 
 import numpy as np
 
+from lh_bench.harness.play import play_games
 from lh_bench.suite import GameConfig, HanabiEngine
 from lh_bench.suite.rules import COLOR_CHARS, STATUS_NAMES, card_name
-
-from .trace import play_traced
 
 COLOUR_NAMES = ("red", "yellow", "green", "white", "blue")
 TYPE_NAMES = ("play", "discard", "colour", "rank")
@@ -58,14 +57,14 @@ class _GameRecorder:
         self.frames = [self._frame(engine, None)]
         self._pending: tuple[int, int, int] | None = None
 
-    def before(self, engine: HanabiEngine, actions: np.ndarray, running: np.ndarray) -> None:
+    def before_step(self, engine: HanabiEngine, actions: np.ndarray, running: np.ndarray) -> None:
         if not running[0]:
             self._pending = None
             return
         seat = int(engine.state.cur[0])
         self._pending = (seat, int(actions[0, seat]), int(engine.state.deck_pos[0]))
 
-    def after(self, engine: HanabiEngine, actions: np.ndarray, running: np.ndarray) -> None:
+    def after_step(self, engine: HanabiEngine, actions: np.ndarray, running: np.ndarray) -> None:
         if self._pending is None:
             return
         seat, uid, deck_pos = self._pending
@@ -140,7 +139,7 @@ class _GameRecorder:
 
 def record_game(agent_a: Any, agent_b: Any, seed: int, cfg: GameConfig | None = None) -> dict[str, Any]:
     """Play one game (A in seat 0, B in seat 1; policies or agent specs) and return its record (module doc)."""
-    from .agent_loading import load_policy
+    from lh_bench.harness.pool import load_agent
 
     cfg = cfg or GameConfig()
     if cfg.players != 2:
@@ -151,7 +150,7 @@ def record_game(agent_a: Any, agent_b: Any, seed: int, cfg: GameConfig | None = 
     names = [a if isinstance(a, str) else type(a).__name__ for a in specs]
     if names[0] == names[1]:
         names = [f"{names[0]} (seat 0)", f"{names[1]} (seat 1)"]
-    pols = [load_policy(a) if isinstance(a, str) else a for a in specs]
+    pols = [load_agent(a) if isinstance(a, str) else a for a in specs]
     if pols[0] is pols[1]:
         raise ValueError("the two seats need distinct policy objects")
     for pol in pols:
@@ -160,21 +159,21 @@ def record_game(agent_a: Any, agent_b: Any, seed: int, cfg: GameConfig | None = 
     engine = HanabiEngine(cfg, batch=1, parallel=False)
 
     class _Lazy:
-        """Creates the recorder once the engine has dealt (play_traced resets the engine itself)."""
+        """Creates the recorder once the engine has dealt (play_games resets the engine itself)."""
 
         rec: _GameRecorder | None = None
 
-        def before(self, eng, actions, running):
+        def before_step(self, eng, actions, running):
             if self.rec is None:
                 self.rec = _GameRecorder(eng, names)
-            self.rec.before(eng, actions, running)
+            self.rec.before_step(eng, actions, running)
 
-        def after(self, eng, actions, running):
-            self.rec.after(eng, actions, running)
+        def after_step(self, eng, actions, running):
+            self.rec.after_step(eng, actions, running)
 
     lazy = _Lazy()
     deal = np.array([seed], dtype=np.uint64)
-    scores = play_traced(engine, pols, names, deal, np.zeros(1, dtype=np.int64), [seed, seed], lazy)
+    scores = play_games(engine, pols, names, deal, np.zeros(1, dtype=np.int64), [seed, seed], hooks=[lazy])
     rec = lazy.rec
     return {
         "players": names,
@@ -209,7 +208,7 @@ def hanablive_json(record: dict[str, Any]) -> dict[str, Any]:
     return {"players": record["players"], "deck": deck, "actions": actions, "options": {"variant": "No Variant"}}
 
 
-def replay_html(record: dict[str, Any]) -> str:
+def game_page_html(record: dict[str, Any]) -> str:
     """One self-contained HTML page that steps through the record (see the module docstring)."""
     data = json.dumps(record, separators=(",", ":")).replace("<", "\\u003c").replace(">", "\\u003e")
     title = f"{record['players'][0]} + {record['players'][1]}, seed {record['seed']}"

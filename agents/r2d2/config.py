@@ -1,6 +1,6 @@
 """One configuration dataclass for the R2D2 agents and their self-play training, with presets.
 
-The defaults are the paper's pre-training values (original-code.md sections 1, 6 and 7: ``pyhanabi/selfplay.py``
+The defaults are the paper's pre-training values (docs/paper-protocol.md; ``pyhanabi/selfplay.py``
 and the released scripts). Fields group into: what is trained (method, SAD, Other-Play, AUX), the network
 (``type`` 1..5 sets ``rnn``/``num_ff``/``num_rnn``/``hidden``), the TD loss and replay, the optimiser, the
 acting schedule, and the behaviour-cloning warm start.
@@ -25,7 +25,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import asdict, dataclass, fields
 
-# Paper architecture Types (original-code.md 1.1): (rnn, feed-forward layers, rnn layers, hidden)
+# Paper architecture Types (docs/paper-protocol.md): (rnn, feed-forward layers, rnn layers, hidden)
 TYPES: dict[int, tuple[str, int, int, int]] = {
     1: ("lstm", 1, 1, 256),
     2: ("lstm", 2, 2, 256),

@@ -1,4 +1,4 @@
-"""``lh-bench replay --agents A B --seed S --out game.html``: play one game and save it for viewing.
+"""``lh-bench watch --agents A B --seed S --out game.html``: play one game and save it for viewing.
 
 ``--format html`` (default) writes a self-contained page that steps through the game; ``hanablive`` writes
 hanab.live's JSON game format (upload it on the site to watch it there); ``json`` writes the raw record.
@@ -16,7 +16,7 @@ FORMATS = ("html", "hanablive", "json")
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "replay",
+        "watch",
         help="play one game and write a step-through HTML page or a hanab.live JSON game",
         description="Play agent A (seat 0, moves first) with agent B (seat 1) on the deal of --seed and record "
         "every state.",
@@ -25,11 +25,11 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="deal and agent seed (default 0)")
     p.add_argument("--format", choices=FORMATS, default="html", help="html (default), hanablive or json")
     p.add_argument("--out", help="output file (default game.html, or game.json for hanablive/json)")
-    p.set_defaults(func=cmd_replay)
+    p.set_defaults(func=cmd_watch)
 
 
-def cmd_replay(args) -> int:
-    from lh_bench.harness.replay import hanablive_json, record_game, replay_html
+def cmd_watch(args) -> int:
+    from lh_bench.reports.game_viewer import game_page_html, hanablive_json, record_game
 
     if args.seed < 0:
         raise LhBenchError(f"--seed must be >= 0, got {args.seed}")
@@ -40,7 +40,7 @@ def cmd_replay(args) -> int:
         raise LhBenchError(f"--out: folder {out.parent} does not exist")
     record = record_game(args.agents[0], args.agents[1], args.seed)
     if args.format == "html":
-        text = replay_html(record)
+        text = game_page_html(record)
     elif args.format == "hanablive":
         text = json.dumps(hanablive_json(record), indent=1) + "\n"
     else:

@@ -1,7 +1,7 @@
 """The R2D2 network of the paper's agents (Types 1-5): feed-forward trunk, LSTM or GRU core, dueling head with
 the legal-move mask, and the AUX own-hand prediction head.
 
-Layers (original-code.md 1.1-1.2): ``[Linear(D, H), ReLU] + (num_ff - 1) x [Linear(H, H), ReLU]``, then
+Layers (docs/paper-protocol.md): ``[Linear(D, H), ReLU] + (num_ff - 1) x [Linear(H, H), ReLU]``, then
 ``nn.LSTM``/``nn.GRU(H, H, num_layers=num_rnn)`` time-major, then ``fc_v = Linear(H, 1)``,
 ``fc_a = Linear(H, A)`` and ``pred = Linear(H, hand_size * 3)`` (always present, used only with AUX).
 
@@ -18,7 +18,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from .r2d2_config import R2D2Config
+from .config import R2D2Config
 
 
 class R2D2Net(nn.Module):

@@ -39,8 +39,8 @@ from gymnasium import spaces
 from pettingzoo import AECEnv, ParallelEnv
 from pettingzoo.utils import wrappers
 
-from .engine import EngineInputError, HanabiEngine
-from .rules import STATUS_NAMES, TRUNCATED, GameConfig
+from lh_bench.suite.engine import EngineInputError, HanabiEngine
+from lh_bench.suite.rules import STATUS_NAMES, TRUNCATED, GameConfig
 
 ILLEGAL_MODES = ("raise", "random")
 

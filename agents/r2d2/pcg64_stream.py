@@ -1,10 +1,10 @@
 """NumPy's PCG64 stream in Numba, with jumps: draw only the uniforms an exploring step reads.
 
 An exploring act step of N rows and A actions consumes ``rng.random(N * (A + 1))`` (see
-:meth:`lh_bench.agents.r2d2_agent.R2D2Agent.explore_actions`): N uniforms that decide which rows explore,
+:func:`lh_bench.agents.r2d2.acting.explore_actions`): N uniforms that decide which rows explore,
 then A per row, of which only the exploring rows' (about 1.6 rows in 256 per step with the paper's epsilons) are read.
 :func:`explore_actions` produces the same actions and leaves the generator in the same state as that draw
-followed by :func:`~lh_bench.agents.epsilon_greedy.epsilon_greedy`, but computes only the uniforms it reads
+followed by :func:`~lh_bench.agents.r2d2.epsilon_greedy.epsilon_greedy`, but computes only the uniforms it reads
 and jumps over the others (PCG64 is a 128-bit LCG: a jump of k steps costs O(log k) multiplications).
 
 The PCG64 here is NumPy's (``numpy/random/src/pcg64``): state ``s <- s * M + inc (mod 2^128)``, output

@@ -1,9 +1,8 @@
-"""Fused Numba kernels of the self-play act loop (:class:`~lh_bench.harness.selfplay.SelfPlayActor`).
+"""Fused Numba kernels of the self-play act loop (:class:`~lh_bench.agents.r2d2.selfplay.SelfPlayActor`).
 
-An act step used to be a dozen NumPy and Numba calls around the network (encode, legal mask, sad layout, float
-legal mask, packing, SAD greedy section, AUX target, engine step, reward bookkeeping), each cheap, together a
-quarter of the network's own time. These kernels do the same work in few calls and with results identical to
-the separate functions (tests/test_act_kernels.py compares them):
+The work around the network in one act step (encode, legal mask, sad layout, float legal mask, packing, SAD
+greedy section, AUX target, engine step, reward bookkeeping) is done in a few kernel calls, with results identical
+to the engine's and encoders' separate functions (tests/test_act_kernels.py compares them):
 
 - :func:`observe_packed_serial` / ``_parallel`` (network acting): per game, every seat's canonical bits (in
   its Other-Play colour space when ``use_perm``) are built in a small scratch that stays in L1 cache, turned
@@ -16,9 +15,10 @@ the separate functions (tests/test_act_kernels.py compares them):
 - :func:`finish_games`: the final scores of the games that ended, new deals for them (seeds in game order,
   up to ``max_games``) and the ``first`` flags of the next step.
 
-Exploration is :meth:`~lh_bench.agents.r2d2_agent.R2D2Agent.explore_actions` (the epsilon-greedy rule of
-:func:`lh_bench.agents.epsilon_greedy.epsilon_greedy` on only the uniforms it reads,
-:mod:`lh_bench.agents.pcg64_stream`); packed storage is :meth:`~lh_bench.agents.replay.EpisodeBuilder.begin`/``end``.
+Exploration is :func:`~lh_bench.agents.r2d2.acting.explore_actions` (the epsilon-greedy rule of
+:func:`lh_bench.agents.r2d2.epsilon_greedy.epsilon_greedy` on only the uniforms it reads,
+:mod:`lh_bench.agents.r2d2.pcg64_stream`); packed storage is
+:meth:`~lh_bench.agents.r2d2.sequence_replay.EpisodeBuilder.begin`/``end``.
 
 Shapes (B games, P seats, D = hle_dim, A = num_actions, W = network input width, la = last_action_dim):
 ``bits`` uint8[B, P, D]; ``packed`` uint8[B*P, ceil(D/8)]; ``scratch`` uint8[P, D] (serial) or

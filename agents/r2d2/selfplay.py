@@ -3,7 +3,7 @@
 One :class:`SelfPlayActor` runs B games of :class:`~lh_bench.suite.HanabiEngine` with every seat driven by the
 same agent (batched inference over all B*P rows, one recurrent state per row) or by a rule-based teacher, and
 writes each step in packed form into the agent's episode builder (the work around the network runs in the fused
-kernels of :mod:`lh_bench.harness.act_kernels`):
+kernels of :mod:`lh_bench.agents.r2d2.act_kernels`):
 
 - IQL: row (game, seat) is its own sequence (an item of 1 seat);
 - VDN: row = game, an item holds both seats, whose chosen-action Qs are summed in the loss;
@@ -37,12 +37,11 @@ import numpy as np
 import torch
 from numba import njit
 
-from lh_bench.agents.r2d2_agent import R2D2Agent
-from lh_bench.agents.r2d2_config import R2D2Config
+from lh_bench.agents.r2d2.agent import R2D2Agent
+from lh_bench.agents.r2d2.config import R2D2Config
 from lh_bench.agents.rule_policies import agent_rng_seed, rule_act
 from lh_bench.agents.rule_pool import RuleAgentSpec, get_rule_agent
 from lh_bench.errors import LhBenchError
-from lh_bench.harness import act_kernels
 from lh_bench.suite import GameConfig, HanabiEngine
 from lh_bench.suite import observe as ob
 from lh_bench.suite import other_play as op
@@ -50,6 +49,8 @@ from lh_bench.suite.encode_sad import own_hand_trinary_parallel, own_hand_trinar
 from lh_bench.suite.jit import num_chunks
 from lh_bench.suite.packing import NUM_CARD_IDS, packed_len, sad_from_hle
 from lh_bench.suite.rules import RUNNING
+
+from . import act_kernels, acting
 
 EVAL_SEED0 = 1
 TEACHER_SEED_OFFSET = 1 << 39
@@ -122,7 +123,7 @@ class SelfPlayActor:
         self.max_games = max_games
         self.games_started = 0
         self.stats = ActorStats()
-        self.ctx = agent.new_context(self.B * self.P)
+        self.ctx = acting.new_context(agent, self.B * self.P)
         A, la = self.game.num_actions, self.game.last_action_dim
         D, W = self.game.hle_dim, self.game.sad_dim + (la if self.cfg.sad else 0)
         self.noop = self.game.noop
@@ -215,9 +216,9 @@ class SelfPlayActor:
 
     def _observe(self) -> None:
         """Network acting: ``_packed`` (the packed bits), ``_legal``, the network input ``_x`` and ``_legal_f``;
-        teacher: ``_bits`` and ``_legal``. One fused kernel (:mod:`lh_bench.harness.act_kernels`)."""
+        teacher: ``_bits`` and ``_legal``. One fused kernel (:mod:`lh_bench.agents.r2d2.act_kernels`)."""
         eng = self.engine
-        eng._require_reset()
+        eng.require_reset()
         if self.teacher is None:
             fn = act_kernels.observe_packed_parallel if eng.parallel else act_kernels.observe_packed_serial
             fn(
@@ -246,7 +247,7 @@ class SelfPlayActor:
         if self.store:  # the observation half of the step goes into the episode builder while it is in cache
             if cfg.aux_weight > 0:  # the AUX target of the state before the move
                 (own_hand_trinary_parallel if eng.parallel else own_hand_trinary_serial)(eng.state, eng.cfg, self._aux)
-            self.agent.observe_begin(self._step_fields, self.first & self.live, self.seats_per_item, per_game)
+            acting.observe_begin(self.agent, self._step_fields, self.first & self.live, self.seats_per_item, per_game)
         if self.teacher is not None:
             tb = eng.encode_hle() if self.other_play else bits
             tl = eng.legal_mask() if self.other_play else legal
@@ -263,9 +264,11 @@ class SelfPlayActor:
             greedy_rows, greedy_perm = true_actions.reshape(B * P), False  # the teacher's moves, true colours
         else:
             ag, ctx = self.agent, self.ctx
-            greedy = ag.greedy_rows(self._x, self._legal_f, np.repeat(self.first, P), ctx, self.explore)
+            greedy = acting.greedy_rows(ag, self._x, self._legal_f, np.repeat(self.first, P), ctx, self.explore)
             if self.explore:
-                actions = ag.explore_actions(ctx, greedy, self._legal_f, self._acts.reshape(B * P)).reshape(B, P)
+                actions = acting.explore_actions(ag, ctx, greedy, self._legal_f, self._acts.reshape(B * P)).reshape(
+                    B, P
+                )
             else:
                 actions = greedy.reshape(B, P)
             if self.other_play:  # chosen in each seat's colour space
@@ -274,7 +277,7 @@ class SelfPlayActor:
             else:
                 true_actions = actions
             greedy_rows, greedy_perm = greedy, self.other_play
-        eng._require_reset()
+        eng.require_reset()
         fn = act_kernels.advance_parallel if eng.parallel else act_kernels.advance_serial
         code, _, _, n_run = fn(
             eng.state,
@@ -293,13 +296,15 @@ class SelfPlayActor:
             self._done,
         )
         if code != 0:
-            eng._check_actions(true_actions)  # raises the engine's message for the bad action; nothing changed
+            eng.check_actions(true_actions)  # raises the engine's message for the bad action; nothing changed
             raise AssertionError("advance kernel and engine disagree on an action")
         reward, done = self._reward, self._done
         self.stats.env_steps += n_run
         pushed = 0
         if self.store:
-            pushed = self.agent.observe_end(actions.reshape(self._rows, self.seats_per_item), reward, done, per_game)
+            pushed = acting.observe_end(
+                self.agent, actions.reshape(self._rows, self.seats_per_item), reward, done, per_game
+            )
         if cfg.sad:
             self._swap_greedy()
         n_done, n_again, total, self.next_seed, self.games_started = act_kernels.finish_games(
@@ -342,7 +347,7 @@ def evaluate_selfplay(
         n = min(batch, num_games - start)
         eng = HanabiEngine(game, n)
         eng.reset(np.arange(seed0 + start, seed0 + start + n, dtype=np.uint64))
-        ctx = agent.new_context(n * P)
+        ctx = acting.new_context(agent, n * P)
         first = np.ones(n * P, dtype=np.bool_)
         greedy_bits = np.zeros((n, P, game.last_action_dim), np.uint8)
         while not eng.done.all():
@@ -351,7 +356,7 @@ def evaluate_selfplay(
             x = sad_from_hle(
                 bits.reshape(n * P, -1), game, greedy_bits.reshape(n * P, -1) if agent.config.sad else None
             )
-            a = agent.act_rows(x, legal.reshape(n * P, -1), first, ctx, explore=False).reshape(n, P)
+            a = acting.act_rows(agent, x, legal.reshape(n * P, -1), first, ctx, explore=False).reshape(n, P)
             first[:] = False
             if agent.config.sad:
                 cur = eng.cur_player.astype(np.int64)
@@ -412,7 +417,7 @@ def warm_start_from(agent: R2D2Agent, path: Path, sha256: str) -> None:
     """Copy a trained agent's network into ``agent`` (same architecture). A non-SAD source into a SAD agent:
     the first layer's 55 extra input columns (the greedy-action section) start at zero, so the copied policy
     is unchanged until training uses them."""
-    from lh_bench.agents.r2d2_agent import load_r2d2_policy
+    from lh_bench.agents.r2d2.agent import load_r2d2_policy
 
     src = load_r2d2_policy(path, sha256, device="cpu")
     sd = src.online.state_dict()

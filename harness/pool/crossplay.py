@@ -14,8 +14,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,13 +21,14 @@ import numpy as np
 
 from lh_bench import __version__ as ENGINE_VERSION
 from lh_bench.errors import LhBenchError
+from lh_bench.files import atomic_write_text
 
-from . import cp_stats
-from .pool import SUITE_DIR, Pool
+from .cp_io import read_cp_csv
+from .manifest import POOL_DIR, Pool
 
-DEFAULT_CP_PATH = SUITE_DIR / "data" / "default_cp.csv"
-DEFAULT_SEM_PATH = SUITE_DIR / "data" / "default_cp_sem.csv"
-DEFAULT_META_PATH = SUITE_DIR / "data" / "default_cp.json"
+DEFAULT_CP_PATH = POOL_DIR / "data" / "default_cp.csv"
+DEFAULT_SEM_PATH = POOL_DIR / "data" / "default_cp_sem.csv"
+DEFAULT_META_PATH = POOL_DIR / "data" / "default_cp.json"
 
 
 @dataclass
@@ -50,7 +49,7 @@ class CPMatrix:
             if p:
                 rows = [",".join(["", *self.ids])]
                 rows += [",".join([i, *(f"{v:.4f}" for v in row)]) for i, row in zip(self.ids, m)]
-                _atomic_write(Path(p), "\n".join(rows) + "\n")
+                atomic_write_text(Path(p), "\n".join(rows) + "\n")
         meta = {
             "games": self.games,
             "seed": self.seed,
@@ -58,17 +57,11 @@ class CPMatrix:
             "n": len(self.ids),
             "agent_hashes": self.agent_hashes or {},
         }
-        _atomic_write(Path(path).with_suffix(".json"), json.dumps(meta, indent=2) + "\n")
+        atomic_write_text(Path(path).with_suffix(".json"), json.dumps(meta, indent=2) + "\n")
 
     def sub(self, ids: list[str]) -> CPMatrix:
         idx = [self.ids.index(i) for i in ids]
         return CPMatrix(list(ids), self.mean[np.ix_(idx, idx)], self.sem[np.ix_(idx, idx)], self.games, self.seed)
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 def deal_plan(games: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -89,28 +82,6 @@ def cache_key(pool: Pool, ids: list[str], games: int, seed: int) -> str:
 
 def cache_dir() -> Path:
     return Path(os.environ.get("LH_BENCH_CACHE", Path.home() / ".cache" / "lh-bench")) / "cp"
-
-
-class Progress:
-    """A one-line progress bar with ETA on stderr (silent when ``quiet``)."""
-
-    def __init__(self, total: int, label: str, quiet: bool = False):
-        self.total, self.label, self.quiet = total, label, quiet
-        self.done, self.t0, self.last = 0, time.perf_counter(), 0.0
-
-    def update(self, n: int) -> None:
-        self.done += n
-        dt = time.perf_counter() - self.t0
-        if self.quiet or (dt - self.last < 0.5 and self.done < self.total):
-            return
-        self.last = dt
-        frac = self.done / max(self.total, 1)
-        eta = dt / frac - dt if frac > 0 else float("nan")
-        bar = "#" * int(30 * frac)
-        sys.stderr.write(f"\r{self.label} [{bar:<30}] {self.done}/{self.total} {dt:5.0f}s elapsed, ETA {eta:5.0f}s")
-        if self.done >= self.total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
 
 
 def _pair_scores_rule(pool: Pool, ids: list[str], pairs: np.ndarray, seeds, seat) -> np.ndarray:
@@ -200,7 +171,9 @@ def compute_cp(
     is_rule = np.array([pool.get(i).kind == "rule" for i in ids])
     rule_pairs = pairs[is_rule[pairs[:, 0]] & is_rule[pairs[:, 1]]]
     other_pairs = pairs[~(is_rule[pairs[:, 0]] & is_rule[pairs[:, 1]])]
-    prog = Progress(len(pairs), f"cross-play {n}x{n}, {games} games/pair", quiet)
+    from tqdm import tqdm
+
+    prog = tqdm(total=len(pairs), desc=f"cross-play {n}x{n}, {games} games/pair", unit="pair", disable=quiet or None)
 
     def store(block_pairs, scores):
         m = scores.mean(axis=1)
@@ -222,6 +195,7 @@ def compute_cp(
     for start in range(0, len(other_pairs)):
         block = other_pairs[start : start + 1]
         store(block, _pair_scores_policies(pool, ids, block, seeds, seat, device, loaded).astype(np.float64))
+    prog.close()
     result = CPMatrix(ids, mean, sem, games, seed, key, hashes)
     if use_cache:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -234,10 +208,10 @@ def compute_cp(
 def load_cp_csv(path: str | Path, sem_path: str | Path | None = None) -> CPMatrix:
     """A CP matrix from a CSV with agent ids in the header and the first column (the paper's format too), with
     its s.e.m. matrix and a ``.json`` of metadata (games, seed, key) beside it when present."""
-    mean, ids = cp_stats.load_cp_csv(path)
+    mean, ids = read_cp_csv(path)
     sem = np.zeros_like(mean)
     if sem_path and Path(sem_path).exists():
-        sem, sem_ids = cp_stats.load_cp_csv(sem_path)
+        sem, sem_ids = read_cp_csv(sem_path)
         if sem_ids != ids:
             raise LhBenchError(f"{sem_path}: ids differ from those of {path}")
     meta_path = Path(path).with_suffix(".json")

@@ -29,8 +29,8 @@ the first observation of a new game (reward 0, not done). Seats: ``seat=0`` or `
 ``partner_seed`` record them (an engine reset with ``deal_seeds`` deals the current games again).
 
 The partner is any :class:`~lh_bench.harness.protocol.Policy` (or a spec for
-:func:`~lh_bench.harness.agent_loading.load_policy`, e.g. ``"iggi"``). As in
-:func:`~lh_bench.harness.evaluate.play_games` it is called at every engine step with its own encoding for all B
+:func:`~lh_bench.harness.pool.load_agent`, e.g. ``"iggi"``). As in
+:func:`~lh_bench.harness.play.play_games` it is called at every engine step with its own encoding for all B
 games (answering the no-op where it is not on turn), ``first`` marking a row's first step of a new game; it is
 put in ``"eval"`` mode where it has ``set_mode``.
 
@@ -48,10 +48,9 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from lh_bench.harness.evaluate import Observer, validate_actions
-
-from .engine import EngineInputError, HanabiEngine
-from .rules import TRUNCATED, GameConfig
+from lh_bench.harness.play import Observer, validate_actions
+from lh_bench.suite.engine import EngineInputError, HanabiEngine
+from lh_bench.suite.rules import TRUNCATED, GameConfig
 
 ENCODINGS = ("hle", "sad")
 ILLEGAL_MODES = ("raise", "random")
@@ -60,9 +59,9 @@ ENV_ID = "lh_bench/HanabiPartner-v0"
 
 def _make_partner(partner: Any):
     if isinstance(partner, str):
-        from lh_bench.harness.agent_loading import load_policy
+        from lh_bench.harness.pool import load_agent
 
-        return partner, load_policy(partner)
+        return partner, load_agent(partner)
     return type(partner).__name__, partner
 
 
@@ -343,6 +342,6 @@ def register_envs() -> None:
         return
     gymnasium.register(
         ENV_ID,
-        entry_point="lh_bench.suite.gym_env:HanabiPartnerEnv",
-        vector_entry_point="lh_bench.suite.gym_env:HanabiPartnerVectorEnv",
+        entry_point="lh_bench.harness.envs.gym_env:HanabiPartnerEnv",
+        vector_entry_point="lh_bench.harness.envs.gym_env:HanabiPartnerVectorEnv",
     )
