@@ -62,7 +62,7 @@ from torch import nn
 from lh_bench.errors import LhBenchError
 from lh_bench.suite.rules import GameConfig
 
-from .cl_config import CLConfig, make_cl_config, resolved_sizes
+from .cl_config import BASELINE_NAMES, CLConfig, make_cl_config, resolved_sizes
 from .cl_math import agem_project, ewc_penalty, fisher_from_grads, flat_grad, online_fisher, set_flat_grad
 from .cl_memory import EpisodicMemory
 from .r2d2.agent import R2D2Agent, load_r2d2_policy
@@ -548,10 +548,4 @@ StableNaive = variant(Naive, "StableNaive", f"Naive, {_STABLE_DOC}", **STABLE)
 StableER = variant(ER, "StableER", f"ER, {_STABLE_DOC}", **STABLE)
 
 #: name -> class of every shipped baseline
-BASELINES: dict[str, type] = {
-    c.__name__: c
-    for c in (
-        Naive, NaiveSGD, ER, ERSGD, ERFIFO, ERReward, AGEM, AGEMSGD, EWC, EWCSGD, EWCOnline, EWCOnlineSGD,
-        MTL, MTLSGD, StableNaive, StableER,
-    )
-}  # fmt: skip
+BASELINES: dict[str, type] = {name: globals()[name] for name in BASELINE_NAMES}

@@ -22,6 +22,11 @@ from dataclasses import asdict, dataclass, fields
 
 OPTIMIZERS = ("adam", "sgd")
 METHODS = ("naive", "er", "agem", "ewc", "mtl")
+#: The baseline learners of :mod:`lh_bench.agents.baselines` by class name (``--agent lh_bench.agents.baselines:NAME``)
+BASELINE_NAMES = (
+    "Naive", "NaiveSGD", "ER", "ERSGD", "ERFIFO", "ERReward", "AGEM", "AGEMSGD", "EWC", "EWCSGD", "EWCOnline",
+    "EWCOnlineSGD", "MTL", "MTLSGD", "StableNaive", "StableER",
+)  # fmt: skip
 
 
 @dataclass(frozen=True)

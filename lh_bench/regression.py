@@ -1,6 +1,6 @@
-"""The smoke suite behind ``lh-bench baseline update|check`` (committed results in ``reports/baselines/``).
+"""The smoke suite behind ``lh-bench baseline update|check`` (committed results in ``lh_bench/baselines/``).
 
-``reports/baselines/suite.yaml`` names a task file (beside it), a budget, the training seeds and the learners;
+``lh_bench/baselines/suite.yaml`` names a task file (beside it), a budget, the training seeds and the learners;
 ``update`` runs every learner on every seed in-process (``ContinualHarness``; torch pinned to one thread so that
 R2D2 updates are bit-reproducible on one machine) and writes, for each learner, ``results/<CLASS>/`` with its
 ``results.json``, ``spec.yaml`` and a trimmed ``manifest.json`` (no times, paths or command lines), plus

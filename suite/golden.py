@@ -53,7 +53,7 @@ import numpy as np
 from .engine import HanabiEngine
 from .rules import COPIES_PER_RANK, NUM_CARD_TYPES, RUNNING, STATUS_NAMES, GameConfig, move_name
 from .state import allocate_state, copy_state
-from .verify import EDGE_CASES, POLICIES, _count_move_edges, _count_state_edges, choose_moves
+from .verify import EDGE_CASES, POLICIES, choose_moves, count_move_edges, count_state_edges
 
 FORMAT = "lh-bench golden games"
 FORMAT_VERSION = 1
@@ -174,17 +174,6 @@ def plan_games(seed: int, players: int, games, policies=POLICIES) -> tuple[np.nd
     return decks, codes, seeds
 
 
-def _hle_discards(game) -> np.ndarray:
-    """int8[25]: copies of each card type in HLE's discard pile (through the oracle's C handle)."""
-    lib, st = game._lib, game._state
-    card = game.oracle.ffi.new("pyhanabi_card_t*")
-    out = np.zeros(NUM_CARD_TYPES, dtype=np.int8)
-    for i in range(lib.StateDiscardPileSize(st)):
-        lib.StateGetDiscard(st, i, card)
-        out[card.color * 5 + card.rank] += 1
-    return out
-
-
 @dataclass
 class PlayedGames:
     """Games of one player count played by HLE (what :func:`play_hle` returns); ``moves[g]`` and the per-state
@@ -237,7 +226,7 @@ def play_hle(config: GameConfig, decks: np.ndarray, policy_codes: np.ndarray, po
                     view.hand[g, p, : len(hand)] = hand
                     view.hand_len[g, p] = len(hand)
                 view.fireworks[g] = h.fireworks()
-                view.discards[g] = _hle_discards(h)
+                view.discards[g] = h.discard_counts()
                 view.info[g] = h.info_tokens()
             view.status[g], view.cur[g] = status, cur
             rec.cur[g].append(cur)
@@ -550,9 +539,9 @@ def _replay_players(golden: GoldenGames, P: int, idx: np.ndarray, tamper, res: R
         dig_bad = dig != golden.digests[at]
         stats["states"] += len(sel)
         res.states += len(sel)
-        _count_state_edges(res, config, s, sel, t)  # the verifier's edge-case counters, on the compared states
+        count_state_edges(res, config, s, sel, t)  # the verifier's edge-case counters, on the compared states
         if prev is not None:
-            _count_move_edges(res, config, prev, s, sel)
+            count_move_edges(res, config, prev, s, sel)
         for k in np.flatnonzero(dig_bad | cur_bad | score_bad | status_bad):
             b, a = int(sel[k]), int(at[k])
             fields, details = [], []

@@ -288,6 +288,15 @@ class HleGame:
             out.append(row)
         return out
 
+    def discard_counts(self) -> np.ndarray:
+        """int8[25]: copies of each card type (colour*5 + rank) in the discard pile."""
+        lib, card = self._lib, self.oracle.ffi.new("pyhanabi_card_t*")
+        out = np.zeros(NUM_CARD_TYPES, dtype=np.int8)
+        for i in range(lib.StateDiscardPileSize(self._state)):
+            lib.StateGetDiscard(self._state, i, card)
+            out[card.color * 5 + card.rank] += 1
+        return out
+
     def to_string(self) -> str:
         """HLE's own text dump of the state."""
         s = self._lib.StateToString(self._state)

@@ -466,9 +466,9 @@ def _verify_players(res, P, B, seed, policies, tamper_state, tamper_encoding) ->
         res.per_players[P]["states"] += n_states
         for k, name in enumerate(policies):
             res.per_policy[name]["states"] += int((policy_ids[idx] == k).sum())
-        _count_state_edges(res, config, s, idx, step)
+        count_state_edges(res, config, s, idx, step)
         if prev is not None:
-            _count_move_edges(res, config, prev, s, idx)
+            count_move_edges(res, config, prev, s, idx)
         for row in np.flatnonzero(bad):
             g = int(idx[row])
             diverged[g] = True
@@ -510,7 +510,9 @@ def _verify_players(res, P, B, seed, policies, tamper_state, tamper_encoding) ->
     oracle.close()
 
 
-def _count_state_edges(res, config, s, idx, step) -> None:
+def count_state_edges(res, config, s, idx, step) -> None:
+    """Add the state-level edge cases (:data:`EDGE_CASES`) of games ``idx`` of state ``s`` at ``step`` to
+    ``res.edge_cases``."""
     e = res.edge_cases
     P, H, max_info = config.players, config.hand_size, config.max_info_tokens
     running = s.status[idx] == 0
@@ -527,7 +529,9 @@ def _count_state_edges(res, config, s, idx, step) -> None:
     e["terminal_self_view"] += int((term & (s.la_player[idx] >= 0)).sum())
 
 
-def _count_move_edges(res, config, prev, s, idx) -> None:
+def count_move_edges(res, config, prev, s, idx) -> None:
+    """Add the edge cases of the move that led from state ``prev`` to ``s`` in games ``idx`` to
+    ``res.edge_cases``."""
     e = res.edge_cases
     P, max_info = config.players, config.max_info_tokens
     t = s.la_type[idx]

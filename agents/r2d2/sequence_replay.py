@@ -30,7 +30,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import torch
 from numba import njit
 
 from lh_bench.suite.encode_hle import hle_offsets
@@ -254,12 +253,14 @@ class SequenceReplay:
             self.max_priority = max(self.max_priority, float(priority.max()))
         _tree_set(self.tree, self.leaf0, np.asarray(slots, dtype=np.int64), np.power(priority + 1e-8, self.alpha))
 
-    def decode(self, slots: np.ndarray, device: torch.device | str = "cpu") -> dict[str, torch.Tensor]:
+    def decode(self, slots: np.ndarray, device="cpu") -> dict:
         """The float batch of items ``slots`` (K), time-major, trimmed to the longest sampled sequence:
 
         ``x`` float32[T, K*S, D], ``legal`` float32[T, K*S, A], ``action`` int64[T, K*S], ``reward``
         float32[T, K], ``seq_len`` int64[K], ``aux`` float32[T, K*S, hand*3] (AUX only). Rows are
         item-major: row ``k*S + s`` is seat s of item k."""
+        import torch
+
         lay, g = self.layout, self.layout.game
         K, S = len(slots), lay.seats
         lens = self.seq_len[slots].astype(np.int64)
@@ -288,6 +289,8 @@ class SequenceReplay:
 
     # ----- exact save / restore
     def state_dict(self) -> dict:
+        import torch
+
         return {
             "capacity": self.capacity,
             "data": {k: torch.from_numpy(v[: self.size].copy()) for k, v in self.data.items()},
@@ -484,6 +487,8 @@ class EpisodeBuilder:
         return self.end(step["action"], step["reward"], done, replay, rows_per_game)
 
     def state_dict(self) -> dict:
+        import torch
+
         return {
             "buf": {k: torch.from_numpy(v.copy()) for k, v in self.buf.items()},
             "pos": torch.from_numpy(self.pos.copy()),

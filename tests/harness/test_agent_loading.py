@@ -2,18 +2,17 @@
 
 import sys
 import textwrap
-from pathlib import Path
 
 import bad_agents
 import pytest
+from paths import EXAMPLES, HELPERS
 
 from lh_bench.errors import LhBenchError
 from lh_bench.harness.agent_loading import load_policy
 from lh_bench.harness.pool import load_agent
 
-HERE = Path(__file__).resolve().parent
-BAD = HERE / "bad_agents.py"
-EXAMPLE = HERE.parent / "examples" / "random_agent.py"
+BAD = HELPERS / "bad_agents.py"
+EXAMPLE = EXAMPLES / "random_agent.py"
 
 GOOD_SRC = textwrap.dedent(
     """

@@ -406,7 +406,7 @@ def test_baseline_check_fails_on_a_changed_baseline_and_update_repairs_it(tmp_pa
 
 @pytest.mark.slow
 def test_committed_baselines_still_hold(tmp_path, capsys):
-    """The CI gate: the whole smoke suite, re-run, matches reports/baselines (exact on the baseline's machine)."""
+    """The CI gate: the whole smoke suite, re-run, matches lh_bench/baselines (exact on the baseline's machine)."""
     code = main(["baseline", "check", "--keep", str(tmp_path / "runs"), "--failures-only"])
     out = capsys.readouterr().out
     assert code == 0, out

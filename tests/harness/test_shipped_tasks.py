@@ -2,17 +2,16 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from paths import TASKS as REPO_TASKS
 
 from lh_bench.cli import main
 from lh_bench.harness.pool.crossplay import load_default_cp
 from lh_bench.harness.pool.manifest import load_pool
 from lh_bench.harness.task_spec import load_task
 
-TASKS = Path(__file__).resolve().parents[1] / "tasks"
+TASKS = REPO_TASKS
 NAMES = ["easy", "hard", "ten", "smoke"]
 
 

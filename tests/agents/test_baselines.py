@@ -9,24 +9,11 @@ import json
 
 import numpy as np
 import pytest
-import torch
 import yaml
-from cl_helpers import partner
 
-from lh_bench.agents import baselines as bl
-from lh_bench.agents.cl_config import CLConfig, resolved_sizes
-from lh_bench.agents.cl_math import (
-    agem_project,
-    ewc_penalty,
-    fisher_from_grads,
-    flat_grad,
-    online_fisher,
-    quadratic_penalty,
-    set_flat_grad,
-)
+from lh_bench.agents.cl_config import BASELINE_NAMES, CLConfig, resolved_sizes
 from lh_bench.agents.cl_memory import EpisodicMemory, newest_slots, reward_priority, slice_replay
 from lh_bench.agents.linear_q import LinearQLearner
-from lh_bench.agents.r2d2.agent import R2D2Agent, save_weights
 from lh_bench.agents.r2d2.config import make_config
 from lh_bench.agents.r2d2.sequence_replay import SequenceReplay
 from lh_bench.cli import main
@@ -46,12 +33,18 @@ BUDGET = {  # a tiny budget for learners built directly (burn-in 8 sequences, ba
 SMOKE = {**BUDGET, "updates_per_epoch": 3}
 
 
-def make(cls=bl.ER, seed=0, **kw):
-    return cls(seed=seed, budget=BUDGET, budget_name="smoke", **kw)
+def make(cls=None, seed=0, **kw):
+    from lh_bench.agents import baselines as bl
+
+    return (cls or bl.ER)(seed=seed, budget=BUDGET, budget_name="smoke", **kw)
 
 
 # ------------------------------------------------------------------------------------------ A-GEM
 def test_agem_projection_of_hand_checked_vectors():
+    import torch
+
+    from lh_bench.agents.cl_math import agem_project
+
     g, ref = torch.tensor([1.0, -2.0]), torch.tensor([1.0, 1.0])
     out, projected = agem_project(g, ref)  # g.ref = -1 < 0: g - (-1 / 2) ref = [1.5, -1.5]
     assert projected
@@ -68,6 +61,10 @@ def test_agem_projection_of_hand_checked_vectors():
 
 
 def test_flat_grad_round_trip_keeps_unused_parameters_without_grad():
+    import torch
+
+    from lh_bench.agents.cl_math import flat_grad, set_flat_grad
+
     a, b, c = (torch.nn.Parameter(torch.zeros(s)) for s in ((2, 2), (3,), (1,)))
     a.grad, b.grad = torch.arange(4.0).view(2, 2), torch.tensor([5.0, 6.0, 7.0])
     flat = flat_grad([a, b, c])
@@ -79,6 +76,11 @@ def test_flat_grad_round_trip_keeps_unused_parameters_without_grad():
 def test_agem_learner_steps_along_the_projected_gradient(monkeypatch):
     """The gradient A-GEM leaves for the optimiser is the projection of the current gradient, and it does not
     conflict with the reference gradient of the memory batch."""
+    import torch
+
+    from lh_bench.agents import baselines as bl
+    from lh_bench.agents.cl_math import agem_project, flat_grad
+
     agent = make(bl.AGEM, seed=3)
     _fill(agent, seq_len=6, items=16)
     agent.end_task(0, "a")
@@ -104,6 +106,10 @@ def test_agem_learner_steps_along_the_projected_gradient(monkeypatch):
 
 # ------------------------------------------------------------------------------------------ EWC
 def test_ewc_penalty_of_hand_checked_values():
+    import torch
+
+    from lh_bench.agents.cl_math import ewc_penalty, fisher_from_grads, online_fisher, quadratic_penalty
+
     w = torch.nn.Parameter(torch.tensor([1.0, 2.0]))
     params = {"w": w}
     f1, s1 = {"w": torch.tensor([0.5, 2.0])}, {"w": torch.tensor([0.0, 1.0])}
@@ -123,6 +129,8 @@ def test_ewc_penalty_of_hand_checked_values():
 def _fisher_of_next_batch(agent):
     """The paper's Fisher computed here: the batch end_task will sample (a copy of the replay, same RNG state),
     the gradient of its IS-weighted mean loss, squared, / batch size (no optimiser step: weights unchanged)."""
+    import torch
+
     bs = agent.batch_size_now()
     twin = copy.deepcopy(agent.replay)
     slots, w = twin.sample(bs)
@@ -144,6 +152,10 @@ def _largest(fisher):
 
 @pytest.mark.parametrize("online", [False, True])
 def test_ewc_stores_the_paper_fisher_and_penalises_moves_away_from_the_anchor(online):
+    import torch
+
+    from lh_bench.agents import baselines as bl
+
     agent = make(bl.EWC, seed=4, ewc_online=online)
     _fill(agent, seq_len=7, items=12)
     want = _fisher_of_next_batch(agent)
@@ -207,6 +219,8 @@ def test_memory_split_is_equal_with_the_remainder_to_the_first_tasks():
 def test_er_batch_holds_the_current_batch_and_an_equal_share_of_every_past_task(monkeypatch):
     """Past task i's sequences have length 10 + i, the current task's 5: the joint batch has 8 current
     sequences and 8 from the memories, split 3/3/2 over three past tasks."""
+    from lh_bench.agents import baselines as bl
+
     agent = make(bl.ER, seed=1)
     lay = agent.layout(1)
     for i in range(3):
@@ -232,6 +246,8 @@ def test_er_batch_holds_the_current_batch_and_an_equal_share_of_every_past_task(
 
 
 def test_slicing_keeps_the_newest_sequences_and_the_priority_mode():
+    from lh_bench.agents import baselines as bl
+
     agent = make(bl.ER)
     lay = agent.layout(1)
     rep = SequenceReplay(lay, 8, alpha=0.9)
@@ -257,6 +273,10 @@ def test_slicing_keeps_the_newest_sequences_and_the_priority_mode():
 
 # ------------------------------------------------------------------------------------------ config, optimiser
 def test_paper_values_and_the_learning_rate_schedule():
+    import torch
+
+    from lh_bench.agents import baselines as bl
+
     cl = CLConfig()
     assert (cl.optimizer, cl.lr, cl.adam_eps, cl.sgd_momentum, cl.grad_clip) == ("adam", 6.25e-5, 1.5e-5, 0.8, 5.0)
     assert (cl.ewc_lambda, cl.ewc_gamma, cl.target_sync, cl.dropout) == (50000.0, 1.0, 2500, 0.0)
@@ -275,6 +295,10 @@ def test_paper_values_and_the_learning_rate_schedule():
 
 
 def test_stable_regime_uses_sgd_with_decay_and_dropout_only_in_updates():
+    import torch
+
+    from lh_bench.agents import baselines as bl
+
     agent = make(bl.StableNaive, seed=2)
     assert isinstance(agent.optim, torch.optim.SGD) and agent.optim.defaults["momentum"] == 0.8
     agent.begin_task(1, "b")
@@ -293,6 +317,11 @@ def test_stable_regime_uses_sgd_with_decay_and_dropout_only_in_updates():
 
 # ------------------------------------------------------------------------------------------ initial weights
 def test_learner_starts_from_a_weights_file_and_refuses_a_wrong_sha(tmp_path):
+    import torch
+
+    from lh_bench.agents import baselines as bl
+    from lh_bench.agents.r2d2.agent import R2D2Agent, save_weights
+
     src = R2D2Agent(make_config("smoke", type=1, hidden=24), device="cpu", seed=9)
     sha = save_weights(src, tmp_path / "learner.pt")
     agent = make(bl.Naive, initial={"id": None, "weights": str(tmp_path / "learner.pt"), "sha256": sha})
@@ -314,29 +343,36 @@ def _factory(cls, **kw):
 
 @pytest.mark.parametrize("name", ["Naive", "ER", "ERFIFO", "ERReward", "AGEM", "EWC", "EWCOnline", "MTL", "StableER"])
 def test_state_dict_round_trip_and_determinism(name):
+    from lh_bench.agents import baselines as bl
+
     report = check_learner(_factory(bl.BASELINES[name]), games=8, seed=1, updates=2, name=name)
     assert report.passed, report.table()
     assert [c.status for c in report.checks] == ["pass"] * len(report.checks)
 
 
-class _ForgetfulER(bl.ER):
-    """Loses its episodic memory in state_dict: a restored copy no longer replays the past."""
+def _incomplete_state_learner(kind: str) -> type:
+    """A baseline whose state_dict misses something: its episodic memory, or its target-sync clock."""
+    from lh_bench.agents import baselines as bl
 
-    def _method_state(self):
-        return {"memory": EpisodicMemory(self.sizes["memory_size"], self.cl.memory_priority).state_dict()}
+    class _ForgetfulER(bl.ER):
+        """Loses its episodic memory in state_dict: a restored copy no longer replays the past."""
+
+        def _method_state(self):
+            return {"memory": EpisodicMemory(self.sizes["memory_size"], self.cl.memory_priority).state_dict()}
+
+    class _DroppedCounter(bl.Naive):
+        """Forgets its target-sync clock in state_dict."""
+
+        def load_state_dict(self, d):
+            super().load_state_dict(d)
+            self.task_updates = 0
+
+    return {"forgetful_memory": _ForgetfulER, "dropped_counter": _DroppedCounter}[kind]
 
 
-class _DroppedCounter(bl.Naive):
-    """Forgets its target-sync clock in state_dict."""
-
-    def load_state_dict(self, d):
-        super().load_state_dict(d)
-        self.task_updates = 0
-
-
-@pytest.mark.parametrize("cls, check", [(_ForgetfulER, "same_update"), (_DroppedCounter, "restore")])
-def test_learner_checker_catches_incomplete_state(cls, check):
-    report = check_learner(_factory(cls), games=8, seed=1, updates=2)
+@pytest.mark.parametrize("kind, check", [("forgetful_memory", "same_update"), ("dropped_counter", "restore")])
+def test_learner_checker_catches_incomplete_state(kind, check):
+    report = check_learner(_factory(_incomplete_state_learner(kind)), games=8, seed=1, updates=2)
     assert not report.passed
     assert report.result(check).status == "FAIL", report.table()
 
@@ -356,8 +392,8 @@ def write_spec(path, partners=("piers", "iggi"), held_out=("outer",)):
         "version": 1,
         "encoding": "sad",
         "learner": "legal-random",
-        "partners": [partner(p) for p in partners],
-        "held_out": [partner(h) for h in held_out],
+        "partners": list(partners),
+        "held_out": list(held_out),
         "evaluation": {"eval_every": 1, "games": 16, "few_shot": {"enabled": True, "updates": 2}},
         "seeds": {"train": [3, 4, 5, 6, 7], "eval": 77},
         "budgets": {"smoke": SMOKE},
@@ -401,8 +437,10 @@ def test_multi_task_learners_play_every_partner_in_every_epoch(tmp_path):
     assert state.train[-1]["task"] == 1
 
 
-@pytest.mark.parametrize("name", list(bl.BASELINES))
+@pytest.mark.parametrize("name", BASELINE_NAMES)
 def test_every_baseline_runs_the_smoke_budget_end_to_end(name, tmp_path, capsys):
+    from lh_bench.agents import baselines as bl
+
     task = write_spec(tmp_path / "task.yaml")
     out = tmp_path / "run"
     args = ["run", str(task), "--agent", f"lh_bench.agents.baselines:{name}", "--budget", "smoke", "--out", str(out)]

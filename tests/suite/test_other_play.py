@@ -4,22 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from engine_helpers import random_actions
 
 from lh_bench.suite import EngineInputError, GameConfig, HanabiEngine, kernels, observe
 from lh_bench.suite import other_play as op
-
-
-def random_actions(eng: HanabiEngine, rng: np.random.Generator) -> np.ndarray:
-    """Random legal actions int[B, P] (true colours); misplays are rare so that games run long."""
-    s, H, B = eng.state, eng.config.hand_size, eng.batch
-    mask = eng.legal_mask()
-    w = mask * rng.random(mask.shape)
-    g = np.arange(B)
-    cur = s.cur.astype(np.intp)
-    hand = s.hand[g, cur, :H].astype(np.intp)
-    fw = s.fireworks[g[:, None], np.clip(hand // 5, 0, 4)]
-    w[g, cur, H : 2 * H] *= np.where((hand >= 0) & (hand % 5 == fw), 1.0, 0.03)
-    return np.argmax(w, axis=-1)
 
 
 def test_sample_perms():

@@ -4,12 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import torch
 
-from lh_bench.agents.r2d2.agent import R2D2Agent, load_r2d2_policy, save_weights, sha256_file
 from lh_bench.agents.r2d2.config import TYPES, R2D2Config, make_config, parse_method
-from lh_bench.agents.r2d2.net import R2D2Net, num_params
-from lh_bench.agents.r2d2.selfplay import SelfPlayActor, evaluate_selfplay, train_selfplay
 from lh_bench.agents.r2d2.sequence_replay import (
     EpisodeBuilder,
     ItemLayout,
@@ -45,6 +41,8 @@ PAPER_PARAMS = {
 
 @pytest.mark.parametrize("t", sorted(TYPES))
 def test_type_parameter_counts_match_the_paper(t):
+    from lh_bench.agents.r2d2.net import R2D2Net, num_params
+
     cfg = R2D2Config(type=t)
     assert num_params(R2D2Net.from_config(cfg, 783)) == PAPER_PARAMS[t][0]
     assert num_params(R2D2Net.from_config(cfg, 838)) == PAPER_PARAMS[t][1]
@@ -52,6 +50,10 @@ def test_type_parameter_counts_match_the_paper(t):
 
 @pytest.mark.parametrize("rnn", ["lstm", "gru"])
 def test_duel_head_and_greedy_respect_the_legal_mask(rnn):
+    import torch
+
+    from lh_bench.agents.r2d2.net import R2D2Net
+
     torch.manual_seed(0)
     net = R2D2Net(783, 21, hidden=16, num_ff=2, num_rnn=2, rnn=rnn)
     x = torch.rand(3, 4, 783)
@@ -188,6 +190,10 @@ def test_episode_builder_and_decode_round_trip():
 
 def test_n_step_double_q_target_by_hand():
     """One item, 5 steps, gamma 0.5, n 2: the loss equals a hand computation from the nets' own Q values."""
+    import torch
+
+    from lh_bench.agents.r2d2.agent import R2D2Agent
+
     cfg = smoke(multi_step=2, gamma=0.5, hidden=8)
     agent = R2D2Agent(cfg, device="cpu", seed=1)
     torch.manual_seed(0)
@@ -216,6 +222,7 @@ def test_n_step_double_q_target_by_hand():
 
 # ---------------------------------------------------------------------------------------------- protocols
 def test_policy_and_learner_protocol_conformance():
+    from lh_bench.agents.r2d2.agent import R2D2Agent
     from lh_bench.harness.conformance import check_policy
 
     for method in ("iql", "sad"):
@@ -230,6 +237,8 @@ def test_policy_and_learner_protocol_conformance():
 
 
 def test_learner_observe_and_train_through_the_protocol():
+    from lh_bench.agents.r2d2.agent import R2D2Agent
+
     cfg = smoke(burn_in=4, batch_size=4)
     agent = R2D2Agent(cfg, device="cpu", seed=0)
     agent.begin_task(0, "partner")
@@ -255,6 +264,11 @@ def test_learner_observe_and_train_through_the_protocol():
 
 # ---------------------------------------------------------------------------------------------- save / load
 def test_save_load_round_trip_and_sha256_refusal(tmp_path):
+    import torch
+
+    from lh_bench.agents.r2d2.agent import R2D2Agent, load_r2d2_policy, save_weights, sha256_file
+    from lh_bench.agents.r2d2.selfplay import evaluate_selfplay
+
     cfg = smoke(**parse_method("iql+aux"))
     agent = R2D2Agent(cfg, device="cpu", seed=3)
     path = tmp_path / "a.pt"
@@ -279,10 +293,17 @@ def test_save_load_round_trip_and_sha256_refusal(tmp_path):
 
 
 def _weights(agent):
+    import torch
+
     return torch.cat([p.detach().flatten() for p in agent.online.parameters()])
 
 
 def test_determinism_and_exact_resume(tmp_path):
+    import torch
+
+    from lh_bench.agents.r2d2.agent import R2D2Agent
+    from lh_bench.agents.r2d2.selfplay import train_selfplay
+
     cfg = smoke(**parse_method("vdn+op"), total_updates=6, burn_in=8, batch_size=4)
     r1 = train_selfplay(cfg, seed=5, device="cpu", log=lambda m: None, eval_games=8)
     r2 = train_selfplay(cfg, seed=5, device="cpu", log=lambda m: None, eval_games=8)
@@ -307,6 +328,9 @@ def test_selfplay_rl_beats_the_untrained_network_clearly():
     """A tiny R2D2 (Type-1 shape at hidden 64) trained by IQL self-play for 1000 updates (~0.5 M env steps,
     well under a minute on 2 cores) scores clearly above the same network before training on the same 200
     deals. Under bomb 0 the untrained network, like uniform-random legal play, loses all lives and scores 0."""
+    from lh_bench.agents.r2d2.agent import R2D2Agent
+    from lh_bench.agents.r2d2.selfplay import evaluate_selfplay, train_selfplay
+
     kw = dict(type=1, hidden=64, num_games=64, batch_size=32, replay_capacity=1024, burn_in=64, lr=1e-3)
     kw.update(total_updates=1000, eval_every=1000, eval_games=50, target_sync=50, act_steps_per_round=8)
     cfg = smoke(**kw)
@@ -320,6 +344,8 @@ def test_selfplay_rl_beats_the_untrained_network_clearly():
 def test_behaviour_cloning_learns_the_teachers_moves():
     """300 warm-start updates on iggi's games lift the agreement with iggi's moves on held-out games from the
     untrained network's level to well above it (the imitation half of ``--init bc:AGENT``)."""
+    from lh_bench.agents.r2d2.selfplay import train_selfplay
+
     cfg = smoke(hidden=64, bc_games=256, bc_updates=300, bc_lr=3e-3, bc_lr_final=3e-4, bc_loss="ce")
     cfg = cfg.replace(bc_td_weight=0.25, batch_size=16, bc_batch_size=16, bc_num_games=64, bc_act_steps=4)
     res = train_selfplay(cfg.replace(bc_updates=1), seed=0, init="bc:iggi", device="cpu", log=lambda m: None)
@@ -330,6 +356,11 @@ def test_behaviour_cloning_learns_the_teachers_moves():
 
 
 def test_selfplay_actor_stores_whole_episodes():
+    import torch
+
+    from lh_bench.agents.r2d2.agent import R2D2Agent
+    from lh_bench.agents.r2d2.selfplay import SelfPlayActor
+
     cfg = smoke(**parse_method("sad+aux"))
     agent = R2D2Agent(cfg, device="cpu", seed=0)
     actor = SelfPlayActor(agent, 4, seed_base=1 << 40)
@@ -352,6 +383,8 @@ def test_selfplay_actor_stores_whole_episodes():
 def test_pool_train_command_writes_weights_and_manifest(tmp_path):
     import yaml
 
+    from lh_bench.agents.r2d2.agent import load_r2d2_policy, sha256_file
+    from lh_bench.agents.r2d2.selfplay import evaluate_selfplay
     from lh_bench.commands.pool_train import main
 
     out = tmp_path / "w"

@@ -30,7 +30,7 @@ from lh_bench.suite.golden import (
 from lh_bench.suite.rules import COMPLETED_FIREWORKS, OUT_OF_CARDS, OUT_OF_LIFE_TOKENS, GameConfig
 from lh_bench.suite.verify import POLICIES
 
-GOLDEN_PATH = Path(__file__).parent / "data" / "golden_games.npz"
+GOLDEN_PATH = Path(__file__).resolve().parents[1] / "data" / "golden_games.npz"
 
 
 @pytest.fixture(scope="module")

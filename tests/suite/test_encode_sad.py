@@ -4,27 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from engine_helpers import card, engine_with_deck
+from engine_helpers import card, engine_with_deck, random_actions
 
 from lh_bench.suite import EngineInputError, GameConfig, HanabiEngine, observe
 from lh_bench.suite.encode_hle import hle_offsets
 from lh_bench.suite.encode_sad import sad_offsets
 
 FULL = np.array([3, 2, 2, 2, 1] * 5)  # copies per card id c*5+r, written out independently of the code
-
-
-def random_actions(eng: HanabiEngine, rng: np.random.Generator) -> np.ndarray:
-    """Random legal actions int[B, P]; plays of unplayable cards are rare so that games run long."""
-    s, H, B = eng.state, eng.config.hand_size, eng.batch
-    mask = eng.legal_mask()
-    w = mask * rng.random(mask.shape)
-    g = np.arange(B)
-    cur = s.cur.astype(np.intp)
-    hand = s.hand[g, cur, :H].astype(np.intp)
-    fw = s.fireworks[g[:, None], np.clip(hand // 5, 0, 4)]
-    playable = (hand >= 0) & (hand % 5 == fw)
-    w[g, cur, H : 2 * H] *= np.where(playable, 1.0, 0.03)
-    return np.argmax(w, axis=-1)
 
 
 def play_states(players: int, batch: int, seed: int):

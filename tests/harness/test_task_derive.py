@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from lh_bench.cli import main
-from lh_bench.errors import LhBenchError
 from lh_bench.harness import task_spec
 from lh_bench.harness.pool.cp_io import (
     PAPER_AGENTS,
@@ -137,21 +136,6 @@ def test_held_out_spreads_over_groups():
     assert derive_held_out(M, ids, "L", 2, taken=["a"], groups=groups) == ["b", "c"]
     # one group: lowest, highest, then the middle
     assert derive_held_out(M, ids, "L", 3, taken=["b"]) == ["a", "d", "c"]
-
-
-def test_cp_csv_errors(tmp_path):
-    path = tmp_path / "cp.csv"
-    path.write_text(",x,y\nx,1,2\nz,2,1\n")
-    with pytest.raises(LhBenchError, match="row 2 is 'z', expected 'y'"):
-        read_cp_csv(path)
-    path.write_text(",x,y\nx,1,2\n")
-    with pytest.raises(LhBenchError, match="2 columns but 1 rows"):
-        read_cp_csv(path)
-    path.write_text(",x,y\nx,1,oops\ny,2,1\n")
-    with pytest.raises(LhBenchError, match="non-numeric"):
-        read_cp_csv(path)
-    with pytest.raises(LhBenchError, match="cannot read"):
-        read_cp_csv(tmp_path / "absent.csv")
 
 
 # ---------------------------------------------------------------------------------------------------------------

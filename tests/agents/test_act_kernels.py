@@ -1,6 +1,6 @@
 """The self-play act loop's fused kernels equal the separate functions they replace, exactly.
 
-harness/act_kernels.py (observe, advance), agents/epsilon_greedy.py, the episode builder's begin/end halves and
+agents/r2d2/act_kernels.py (observe, advance), agents/r2d2/epsilon_greedy.py, the episode builder's begin/end halves and
 its packing, suite.packing.pack_row: each is compared with the plain NumPy / engine-API computation on real
 game states (2-5 players, Other-Play permutations, SAD greedy sections, truncation, finished games).
 """
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_packing import random_actions
+from engine_helpers import random_actions
 
 from lh_bench.agents.r2d2 import act_kernels as ak
 from lh_bench.agents.r2d2.epsilon_greedy import epsilon_greedy

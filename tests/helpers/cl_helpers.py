@@ -1,13 +1,7 @@
-"""Helpers of the continual-harness tests: rule-based partners, broken learners and task specs.
-
-Partners: the real rule-based agents (``piers``, ``iggi``, ... from ``lh_bench.agents.rule_pool.RULE_AGENTS``)
-are used through the pool when ``lh_bench.agents.rule_policy.RuleBasedPolicy`` exists; until then
-:class:`RuleStub` (below) plays the same rules (``rule_act``) and the specs name it as ``FILE.py:CLASS``.
-"""
+"""Helpers of the continual-harness tests: broken learners and task specs (partners are pool rule agents)."""
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import signal
 import subprocess
@@ -17,72 +11,12 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from numba import njit
 
 from lh_bench.agents.linear_q import LinearQLearner
-from lh_bench.agents.rule_policies import agent_rng_seed, rule_act
-from lh_bench.agents.rule_pool import get_rule_agent
 
 HERE = Path(__file__).resolve().parent
-REPO = HERE.parent
+REPO = HERE.parents[1]
 LEARNER = "lh_bench.agents.linear_q:LinearQLearner"
-
-
-# ------------------------------------------------------------------------------------------ rule partners
-@njit(cache=True)
-def _rule_batch(code, params, obs, legal, rngs, out):
-    for g in range(obs.shape[0]):
-        out[g] = rule_act(code, params, obs[g], legal[g], rngs[g : g + 1])
-
-
-class RuleStub:
-    """A rule-based partner (Policy protocol, encoding hle) until ``RuleBasedPolicy`` exists."""
-
-    encoding = "hle"
-    agent_id = "piers"
-
-    def __init__(self, agent_id: str | None = None):
-        spec = get_rule_agent(agent_id or self.agent_id)
-        self.code, self.params = int(spec.code), spec.params_array()
-
-    def reset(self, batch_size, seed):
-        self.rngs = np.array([agent_rng_seed(np.uint64(seed + g), 0) for g in range(batch_size)], dtype=np.uint64)
-
-    def act(self, obs, legal, first):
-        out = np.empty(legal.shape[0], dtype=np.int64)
-        _rule_batch(self.code, self.params, np.ascontiguousarray(obs), np.ascontiguousarray(legal), self.rngs, out)
-        return out
-
-
-class Piers(RuleStub):
-    agent_id = "piers"
-
-
-class Iggi(RuleStub):
-    agent_id = "iggi"
-
-
-class Outer(RuleStub):
-    agent_id = "outer"
-
-
-class VanDenBergh(RuleStub):
-    agent_id = "van-den-bergh"
-
-
-_STUBS = {"piers": "Piers", "iggi": "Iggi", "outer": "Outer", "van-den-bergh": "VanDenBergh"}
-
-
-def real_rule_policies() -> bool:
-    """True once the pool can build rule agents (``lh_bench.agents.rule_policy`` exists)."""
-    return importlib.util.find_spec("lh_bench.agents.rule_policy") is not None
-
-
-def partner(agent_id: str) -> str:
-    """The agent spec to put in a task file for rule agent ``agent_id``."""
-    if real_rule_policies():
-        return agent_id
-    return f"{HERE / 'cl_helpers.py'}:{_STUBS[agent_id]}"
 
 
 # ------------------------------------------------------------------------------------------ bad learners
@@ -194,8 +128,8 @@ def write_task(
         "version": 1,
         "encoding": "hle",
         "learner": "legal-random",
-        "partners": [partner(p) for p in partners],
-        "held_out": [partner(h) for h in held_out],
+        "partners": list(partners),
+        "held_out": list(held_out),
         "evaluation": {"eval_every": 1, "games": 16, "few_shot": {"enabled": True, "updates": 2}},
         "seeds": {"train": [3, 4, 5, 6, 7], "eval": 77},
         "budgets": {"smoke": {**SMOKE, **(smoke or {})}},

@@ -51,3 +51,17 @@ def uid_color(cfg: GameConfig, offset: int, color: str) -> int:
 
 def uid_rank(cfg: GameConfig, offset: int, rank: int) -> int:
     return 2 * cfg.hand_size + (cfg.players - 1) * 5 + (offset - 1) * 5 + rank - 1
+
+
+def random_actions(eng: HanabiEngine, rng: np.random.Generator) -> np.ndarray:
+    """Random legal actions int[B, P] (true colours); misplays are rare so that games run long (deck-outs, short
+    hands)."""
+    s, H, B = eng.state, eng.config.hand_size, eng.batch
+    mask = eng.legal_mask()
+    w = mask * rng.random(mask.shape)
+    g = np.arange(B)
+    cur = s.cur.astype(np.intp)
+    hand = s.hand[g, cur, :H].astype(np.intp)
+    fw = s.fireworks[g[:, None], np.clip(hand // 5, 0, 4)]
+    w[g, cur, H : 2 * H] *= np.where((hand >= 0) & (hand % 5 == fw), 1.0, 0.03)
+    return np.argmax(w, axis=-1)

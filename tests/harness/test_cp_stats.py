@@ -6,7 +6,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lh_bench.errors import LhBenchError
 from lh_bench.harness.pool import cp_io, cp_stats
 from lh_bench.harness.pool.cp_io import read_cp_csv as load_cp_csv
 from lh_bench.harness.pool.cp_stats import agent_cp, group_cp, inter_cp, intra_cp, self_play
@@ -48,27 +47,6 @@ def test_singletons_and_bad_input():
         agent_cp(M4, IDS4, G4, held_out=["zz"])
     with pytest.raises(ValueError, match="duplicates"):
         inter_cp(M4, G4, held_out=[1, 1])
-
-
-def test_csv_loader_round_trip_and_errors(tmp_path):
-    f = tmp_path / "cp.csv"
-    f.write_text(",x,y\nx,1.5,2\ny,3,4.25\n")
-    M, ids = load_cp_csv(f)
-    assert ids == ["x", "y"] and M.tolist() == [[1.5, 2], [3, 4.25]]
-    f.write_text(",x,y\ny,1,2\nx,3,4\n")
-    with pytest.raises(LhBenchError, match="same order"):
-        load_cp_csv(f)
-    f.write_text(",x,y\nx,1\ny,3,4\n")
-    with pytest.raises(LhBenchError, match="has 1 values"):
-        load_cp_csv(f)
-    with pytest.raises(LhBenchError, match="cannot read"):
-        load_cp_csv(tmp_path / "nope.csv")
-
-
-def test_method_names():
-    assert cp_io.method_label("vdn", "1", "1", "0.25") == "SAD+AUX+OP"
-    assert cp_io.method_label("iql", 0, 1, 0.0) == "IQL+OP"
-    assert cp_io.method_label("vdn", 0, 0, 0.25) == "VDN+AUX"
 
 
 @settings(max_examples=30, deadline=None)

@@ -3,19 +3,18 @@
 import json
 import sys
 import types
-from pathlib import Path
 
 import bad_agents
 import numpy as np
 import pytest
+from paths import EXAMPLES, HELPERS
 
 from lh_bench import cli
 from lh_bench.harness.agent_loading import load_policy
 from lh_bench.harness.conformance import CHECK_NAMES, check_policy
 
-HERE = Path(__file__).resolve().parent
-BAD = HERE / "bad_agents.py"
-EXAMPLE = HERE.parent / "examples" / "random_agent.py"
+BAD = HELPERS / "bad_agents.py"
+EXAMPLE = EXAMPLES / "random_agent.py"
 
 
 def _check(spec, games=4, seed=3):

@@ -9,7 +9,7 @@ import jsonschema
 import numpy as np
 import pytest
 import yaml
-from cl_helpers import LEARNER, partner, write_task
+from cl_helpers import LEARNER, write_task
 
 from lh_bench.agents.linear_q import LinearQLearner
 from lh_bench.harness.continual import ContinualHarness, RunSettings
@@ -47,7 +47,7 @@ def test_evaluate_pair_matches_the_numba_game_loop():
     from lh_bench.agents.rule_games import play_rule_pair
     from lh_bench.agents.rule_pool import get_rule_agent
 
-    a, b = load_agent(partner("col-new-01")), load_agent(partner("col-new-02"))
+    a, b = load_agent("col-new-01"), load_agent("col-new-02")
     res = evaluate_pair(a, b, 64, seed=5, batch=24)  # chunks of 24, 24, 16
     deals, seat = eval_deals(64, 5)
     ref = play_rule_pair(get_rule_agent("col-new-01"), get_rule_agent("col-new-02"), deals, seat.astype(np.int8))
@@ -74,7 +74,7 @@ def test_evaluate_pair_matches_the_numba_game_loop():
 def test_evaluate_pair_names_the_bad_agent_game_and_step(cls, reason):
     import bad_agents
 
-    bad, good = getattr(bad_agents, cls)(), load_agent(partner("piers"))
+    bad, good = getattr(bad_agents, cls)(), load_agent("piers")
     with pytest.raises(AgentError) as err:
         evaluate_pair(good, bad, 8, seed=1, names=("piers", "badguy"), where="evaluation")
     msg = str(err.value)
@@ -106,7 +106,7 @@ def test_results_hold_matrices_and_metrics(base_run):
     validate_results(rd.read_results())
     assert rd.read_results() == results
     assert results["status"] == "complete"
-    assert results["eval_agents"] == [partner("piers"), partner("iggi"), "initial_self"]
+    assert results["eval_agents"] == ["piers", "iggi", "initial_self"]
     (seed,) = results["per_seed"]
     ck = seed["checkpoints"]
     assert [(c["task"], c["epoch"], c["end_of_task"]) for c in ck] == [
@@ -178,7 +178,7 @@ def test_checkpoints_reproduce_the_recorded_scores(base_run):
     initial = restored(rd.checkpoint_path(3, None))
     assert np.abs(initial.W).sum() == 0  # the untrained learner
     learner = restored(rd.checkpoint_path(3, 3))
-    res = evaluate_pair(learner, load_agent(partner("iggi")), games, eval_seed)
+    res = evaluate_pair(learner, load_agent("iggi"), games, eval_seed)
     assert res["mean"] == seed["zero_shot"]["mean"][2][1]
     res = evaluate_pair(learner, initial, games, eval_seed)
     assert res["mean"] == seed["zero_shot"]["mean"][2][2]
@@ -245,7 +245,7 @@ def _train_batches(learner, partner_policy, seeds, B=16):
 
 
 def test_linear_q_state_dict_round_trip_is_exact(tmp_path):
-    piers = load_agent(partner("piers"))
+    piers = load_agent("piers")
     lq = LinearQLearner(seed=1, budget={"batch_size": 16, "replay_buffer_size": 20})
     lq.begin_task(0, "piers")
     _train_batches(lq, piers, [1, 2])
@@ -306,7 +306,7 @@ class _RandomObs:
                                                   ("sad_greedy", 838, np.float32)])  # fmt: skip
 def test_each_policy_gets_its_own_encoding(encoding, dim, dtype):
     pol = _RandomObs(encoding, dim, dtype)
-    res = evaluate_pair(pol, load_agent(partner("piers")), 8, seed=2)
+    res = evaluate_pair(pol, load_agent("piers"), 8, seed=2)
     assert res["scores"].shape == (8,)
     if encoding == "sad_greedy":
         assert pol.greedy_seen > 0
