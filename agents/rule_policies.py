@@ -14,6 +14,10 @@ Two kinds of agents:
   touched card", "play the slot whose index is the hinted value") and which unhinted card is the chop (the
   card one discards, and the one a save hint protects); ``params`` set the style (risk, hint priorities,
   saves) without changing how hints are read. See docs/rule_agents.md.
+* **Graded convention agents** (code 20, :func:`act_graded`): the convention agent with every convention
+  dimension in ``params`` (``G_*``): one reading per hint value (colour R..B, rank 1..5), the chop side, and
+  robustness (trust fallback when lives run low, hints safe under other readings). With uniform readings and no
+  robustness flags they play exactly like the agents of codes 10-17.
 
 Knowledge inference (both kinds): a card's candidates are its HLE plausible ids that still have an unseen copy
 (full deck minus discards, played cards and partner's hand); probabilities weight candidates by unseen copies.
@@ -105,20 +109,34 @@ CONVENTIONS = np.array(
     dtype=np.int64,
 )
 CODE_CONV_LAST = CODE_CONV_FIRST + len(CONVENTIONS) - 1
-VALID_CODES = frozenset(range(CODE_LEGAL_RANDOM, CODE_VDB_PORT + 1)) | frozenset(
-    range(CODE_CONV_FIRST, CODE_CONV_LAST + 1)
+CODE_GRADED = 20  # graded convention agents: every convention dimension is read from params (G_*)
+VALID_CODES = (
+    frozenset(range(CODE_LEGAL_RANDOM, CODE_VDB_PORT + 1))
+    | frozenset(range(CODE_CONV_FIRST, CODE_CONV_LAST + 1))
+    | frozenset((CODE_GRADED,))
 )
 
 # style parameters of the convention agents (index into params)
 P_RISK = 0  # play my most probably playable card if P(playable) >= this (>= 1.0: never)
 P_RISK_LIVES = 1  # ... and only while life tokens >= this
 P_TARGET = 2  # which playable partner card to point at: 0 lowest rank, 1 oldest slot, 2 newest slot
-P_TYPE = 3  # preferred hint type among equivalent hints: 0 colour, 1 rank
+P_TYPE = 3  # preferred hint type among equivalent hints: 0 colour, 1 rank (graded agents: 2 = the most informative)
 P_SAVE = 4  # save partner's critical chop card: 0 never, 1 if no play hint, 2 before play hints
 P_TELL_DEAD = 5  # with info >= this, tell partner a useless card instead of discarding (> 8: never)
 P_HAIL_MARY = 6  # 1: when the deck is empty and lives > 1, play the most probably playable card
 P_PLAY_ORDER = 7  # several surely playable cards: 0 lowest rank first, 1 oldest first
-NUM_PARAMS = 8
+NUM_STYLE_PARAMS = 8  # the convention agents (codes 10-17) have these 8 params
+
+# convention dimensions of the graded agents (CODE_GRADED), after the 8 style params above
+G_COL_READ = 8  # [5] how a colour hint of colour c is read (READ_INFO, READ_NEWEST, READ_OLDEST)
+G_RANK_READ = 13  # [5] how a rank hint of rank r is read
+G_CHOP = 18  # chop side: CHOP_OLDEST / CHOP_NEWEST
+G_TRUST_LIVES = 19  # read a hint as "play" only while life tokens >= this; below, only if P(playable) >= G_GUARD
+G_GUARD = 20  # plausibility guard used below G_TRUST_LIVES (> 1: never play on a hint alone)
+G_FALLBACK = 21  # 1: below G_TRUST_LIVES hint like IGGI (colour, then rank of partner's oldest playable card)
+G_ROBUST = 22  # 1: prefer play hints whose newest and oldest touched cards are both playable
+G_CAREFUL = 23  # 1: save / dead / stall hints must be harmless under the newest and the oldest reading too
+NUM_PARAMS = 24  # width of every params vector the game loops take (shorter specs are padded with zeros)
 
 
 # ------------------------------------------------------------------------------------------------ RNG
@@ -736,6 +754,211 @@ def act_convention(code, params, w, legal, rng):
     return PLAY0 + j if j >= 0 else -1
 
 
+# ------------------------------------------------------------------------------------------------ graded
+# The graded convention agent (CODE_GRADED) is the convention agent above with every convention dimension a
+# parameter: the reading of each hint value on its own (10 dimensions: colour R..B, rank 1..5), the chop side,
+# and how much it trusts hints when lives run low. Two agents that disagree on a few of these read most hints
+# alike, so their cross-play falls gradually with the number of dimensions they disagree on.
+@tiny
+def g_read(params, is_color, value):
+    """How the graded agent with ``params`` reads a colour (``is_color``) or rank hint of ``value`` (READ_*)."""
+    return np.int64(params[(G_COL_READ if is_color else G_RANK_READ) + value])
+
+
+@kernel
+def g_harmless(w, params, is_color, value):
+    """The hint is harmless under my reading of it (and, if G_CAREFUL, under the newest and oldest readings)."""
+    if not hint_is_harmless(w, is_color, value, g_read(params, is_color, value)):
+        return False
+    if params[G_CAREFUL] >= 0.5:
+        return hint_is_harmless(w, is_color, value, READ_NEWEST) and hint_is_harmless(w, is_color, value, READ_OLDEST)
+    return True
+
+
+@kernel
+def g_play_hint(w, legal, params, target_pri, type_pref):
+    """The hint whose focus under my per-value readings is a playable partner card partner does not know to be
+    playable; G_ROBUST prefers hints that are also safe under the newest and the oldest reading."""
+    best = -1
+    best_key = 1e18
+    robust_pref = params[G_ROBUST] >= 0.5
+    for j in range(w[PA_LEN]):
+        card = w[PA_CARD + j]
+        if not is_playable(w, card) or pa_surely_in(w, w[PA_PLAUS + j], w[PLAYABLE]):
+            continue
+        for t in range(2):
+            is_color = t == 0
+            attr = card // 5 if is_color else card % 5
+            for k in range(2):
+                value = attr if k == 0 else j
+                if k == 1 and value == attr:
+                    continue
+                read = g_read(params, is_color, value)
+                if read == READ_INFO:
+                    continue
+                move = _hint_move(is_color, value)
+                if not legal[move]:
+                    continue
+                reveal = hint_reveal(w, is_color, value)
+                if focus_slot(read, reveal, value, w[PA_LEN]) != j:
+                    continue
+                if target_pri == 0:
+                    primary = (card % 5) * 10 + j
+                elif target_pri == 1:
+                    primary = j
+                else:
+                    primary = 10 - j
+                fragile = 0
+                if robust_pref and not (
+                    hint_is_harmless(w, is_color, value, READ_NEWEST)
+                    and hint_is_harmless(w, is_color, value, READ_OLDEST)
+                ):
+                    fragile = 1
+                type_penalty = 0 if t == type_pref or type_pref == 2 else 1
+                key = fragile * 1e6 + primary * 1000.0 + type_penalty * 100.0 - hint_new_info(w, is_color, value)
+                if key < best_key:
+                    best_key = key
+                    best = move
+    return best
+
+
+@kernel
+def g_save_hint(w, legal, params, chop_side, type_pref):
+    """A harmless hint touching partner's chop card when that card is critical (last copy)."""
+    chop = chop_slot(pa_touched_mask(w), w[PA_LEN], chop_side)
+    if chop < 0:
+        return -1
+    card = w[PA_CARD + chop]
+    if not is_critical(w, card):
+        return -1
+    for k in range(2):
+        t = type_pref if k == 0 else 1 - type_pref
+        is_color = t == 0
+        value = card // 5 if is_color else card % 5
+        move = _hint_move(is_color, value)
+        if legal[move] and g_harmless(w, params, is_color, value):
+            return move
+    return -1
+
+
+@kernel
+def g_tell_dead(w, legal, params):
+    """A harmless hint after which partner knows one of its useless cards is useless."""
+    for j in range(w[PA_LEN]):
+        card = w[PA_CARD + j]
+        if not is_dead(w, card) or pa_surely_in(w, w[PA_PLAUS + j], w[DEAD]):
+            continue
+        for t in range(2):
+            is_color = t == 1
+            value = card // 5 if is_color else card % 5
+            move = _hint_move(is_color, value)
+            if not legal[move]:
+                continue
+            post = plaus_after_hint(w[PA_PLAUS + j], is_color, value, True)
+            if pa_surely_in(w, post, w[DEAD]) and g_harmless(w, params, is_color, value):
+                return move
+    return -1
+
+
+@kernel
+def g_stall_hint(w, legal, params, type_pref):
+    """The harmless legal hint that tells partner the most (used when discarding is illegal)."""
+    best = -1
+    best_key = -1e18
+    for a in range(COLOR0, NOOP):
+        if not legal[a]:
+            continue
+        is_color = a < RANK0
+        value = a - COLOR0 if is_color else a - RANK0
+        if not g_harmless(w, params, is_color, value):
+            continue
+        key = hint_new_info(w, is_color, value) * 10.0 + (1.0 if (0 if is_color else 1) == type_pref else 0.0)
+        if key > best_key:
+            best_key = key
+            best = a
+    return best
+
+
+@kernel
+def g_fallback_hint(w, legal, params):
+    """IGGI-like: the colour of partner's oldest playable card not known to be playable if partner does not know
+    its colour, else its rank; only hints harmless under my readings."""
+    for j in range(w[PA_LEN]):
+        card = w[PA_CARD + j]
+        if not is_playable(w, card) or pa_surely_in(w, w[PA_PLAUS + j], w[PLAYABLE]):
+            continue
+        for t in range(2):
+            is_color = t == 0
+            if is_color and pa_knows_color(w, j):
+                continue
+            value = card // 5 if is_color else card % 5
+            move = _hint_move(is_color, value)
+            if legal[move] and g_harmless(w, params, is_color, value):
+                return move
+    return -1
+
+
+@kernel
+def act_graded(params, w, legal, rng):
+    """One move of a graded convention agent (CODE_GRADED); the rule order of :func:`act_convention`."""
+    chop_side = CHOP_NEWEST if params[G_CHOP] >= 0.5 else CHOP_OLDEST
+    hint_pref = np.int64(params[P_TYPE] + 0.5)  # 0 colour, 1 rank, 2 no preference (most information)
+    type_pref = 1 if hint_pref == 1 else 0
+    trusting = w[LIFE] >= params[G_TRUST_LIVES]
+    # 1. a hint partner just gave me that I read as "play slot f"
+    if w[LA_ACTOR] == 1 and w[LA_TARGET] == 0 and (w[LA_TYPE] == LA_COLOR or w[LA_TYPE] == LA_RANK):
+        is_color = w[LA_TYPE] == LA_COLOR
+        value = w[LA_VALUE]
+        f = focus_slot(g_read(params, is_color, value), w[LA_REVEAL], value, w[MY_LEN])
+        if f >= 0 and my_maybe_in(w, f, w[PLAYABLE]):
+            if trusting or prob_in(w, f, w[PLAYABLE]) >= params[G_GUARD] - 1e-12:
+                return PLAY0 + f
+    # 2. cards known to be playable
+    m = conv_play_safe(w, 1 if params[P_PLAY_ORDER] >= 0.5 else 0)
+    if m >= 0:
+        return m
+    # 3. last-round gamble, then ordinary risky plays
+    if params[P_HAIL_MARY] >= 0.5 and w[DECK] == 0 and w[LIFE] > 1:
+        j, p = best_play_prob(w)
+        if j >= 0 and p > 0.0:
+            return PLAY0 + j
+    if params[P_RISK] <= 1.0 and w[LIFE] >= params[P_RISK_LIVES]:
+        m = play_probably_safe_card(w, params[P_RISK])
+        if m >= 0:
+            return m
+    # 4. hints
+    if w[INFO] > 0:
+        save = params[P_SAVE]
+        if save >= 1.5:
+            m = g_save_hint(w, legal, params, chop_side, type_pref)
+            if m >= 0:
+                return m
+        if not trusting and params[G_FALLBACK] >= 0.5:
+            m = g_fallback_hint(w, legal, params)
+        else:
+            m = g_play_hint(w, legal, params, np.int64(params[P_TARGET]), hint_pref)
+        if m >= 0:
+            return m
+        if 0.5 <= save < 1.5:
+            m = g_save_hint(w, legal, params, chop_side, type_pref)
+            if m >= 0:
+                return m
+        if w[INFO] >= params[P_TELL_DEAD]:
+            m = g_tell_dead(w, legal, params)
+            if m >= 0:
+                return m
+    # 5. discard
+    m = conv_discard(w, legal, chop_side)
+    if m >= 0:
+        return m
+    # 6. 8 tokens: a harmless hint, else the likeliest play
+    m = g_stall_hint(w, legal, params, type_pref)
+    if m >= 0:
+        return m
+    j, p = best_play_prob(w)
+    return PLAY0 + j if j >= 0 else -1
+
+
 # ------------------------------------------------------------------------------------------------ dispatch
 @kernel
 def rule_decide(code, params, obs, legal, rng, w):
@@ -762,6 +985,8 @@ def rule_decide(code, params, obs, legal, rng, w):
         return act_van_den_bergh_port(w, legal, rng)
     if CODE_CONV_FIRST <= code <= CODE_CONV_LAST:
         return act_convention(code, params, w, legal, rng)
+    if code == CODE_GRADED:
+        return act_graded(params, w, legal, rng)
     return -1
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from lh_bench.agents import rule_policies as rp
 from lh_bench.agents import rule_view as rv
 from lh_bench.agents.rule_games import (
     cp_structure,
@@ -14,9 +15,21 @@ from lh_bench.agents.rule_games import (
     self_play_means,
     standard_games,
 )
-from lh_bench.agents.rule_policies import NUM_PARAMS, rule_act
+from lh_bench.agents.rule_policies import NUM_PARAMS, NUM_STYLE_PARAMS, rule_act
 from lh_bench.agents.rule_policy import RuleBasedPolicy
-from lh_bench.agents.rule_pool import FAMILIES, ID_PATTERN, RULE_AGENTS, WR_FAMILY, RuleAgentSpec, get_rule_agent
+from lh_bench.agents.rule_pool import (
+    FAMILIES,
+    GRADED_AGENTS,
+    GRADED_FAMILIES,
+    ID_PATTERN,
+    PROPOSED_POOL,
+    RULE_AGENTS,
+    WR_FAMILY,
+    RuleAgentSpec,
+    get_rule_agent,
+    graded_readings,
+    ring_base,
+)
 from lh_bench.harness.protocol import GreedyPolicy, Policy
 from lh_bench.suite import GameConfig, HanabiEngine
 from lh_bench.suite.encode_hle import encode_hle_game
@@ -24,6 +37,7 @@ from lh_bench.suite.state import copy_state
 
 CFG = GameConfig()
 SPECS = list(RULE_AGENTS.values())
+GRADED = list(GRADED_AGENTS.values())
 
 
 # ------------------------------------------------------------------------------------------------ helpers
@@ -53,6 +67,8 @@ def sample_states(n_games: int = 8, seed: int = 100, every: int = 9):
     """Mid-game states (snapshot, game index) from mixed agent pairs, early to late game (deck empty too)."""
     states = []
     pairs = [("piers", "col-new-03"), ("rank-old-02", "rank-old-05"), ("outer", "pos-col-01"), ("mix-corn-04", "iggi")]
+    # graded agents of distant ring families: misreads, lost lives and the trust fallback (-t2) happen here
+    pairs += [(GRADED[1].id, GRADED[37].id), (GRADED[40].id, GRADED[5].id)]
 
     for k, (a, b) in enumerate(pairs):
 
@@ -118,7 +134,7 @@ def test_registry_ids_families_and_params():
     assert list(RULE_AGENTS) == [s.id for s in SPECS]
     for aid, s in RULE_AGENTS.items():
         assert ID_PATTERN.match(aid) and s.id == aid
-        assert len(s.params) in (0, NUM_PARAMS)
+        assert len(s.params) in (0, NUM_STYLE_PARAMS)
         assert s.params_array().shape == (NUM_PARAMS,)
     for wr in ("legal-random", "internal", "outer", "iggi", "piers", "van-den-bergh", "flawed"):
         assert get_rule_agent(wr).family == WR_FAMILY
@@ -208,7 +224,7 @@ def test_no_cheating_actions_ignore_own_hidden_cards():
         assert not np.array_equal(encode(s, g, 1 - seat), encode(alt, g, 1 - seat))  # partner does see the change
         legal, legal_alt = legal_row(s, g, seat), legal_row(alt, g, seat)
         assert np.array_equal(legal, legal_alt)
-        for spec in SPECS:
+        for spec in SPECS + GRADED:
             r1 = np.array([12345 + checked], dtype=np.uint64)
             r2 = r1.copy()
             a1 = rule_act(spec.code, spec.params_array(), obs, legal, r1)
@@ -272,7 +288,7 @@ def test_only_noop_legal_gives_noop():
     legal = np.zeros(CFG.num_actions, dtype=np.uint8)
     legal[CFG.noop] = 1
     obs = np.zeros(CFG.hle_dim, dtype=np.uint8)
-    for spec in SPECS:
+    for spec in SPECS + GRADED:
         assert rule_act(spec.code, spec.params_array(), obs, legal, np.ones(1, np.uint64)) == CFG.noop
 
 
@@ -481,3 +497,212 @@ def test_cli_selfplay_and_errors(capsys):
     assert "unknown rule agent nobody" in capsys.readouterr().err
     assert main(["rule-agents", "crossplay", "--family", "pos-col", "--games", "2"]) == 0
     assert "inter-family CP" in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------------------------------------ graded agents
+# Graded agents (code 20) read each hint value by its own convention (agents/rule_pool.py, GRADED_ID); the ring
+# families sit 2 readings apart (docs/rule_agents.md, "Graded conventions").
+def plain_member(k: int, style: int = 3) -> str:
+    """Id of the plain member (no flags, no dialect) with ``style`` of ring family ``k``."""
+    b = ring_base(k)
+    chop = "n" if (k + style - 1) % 2 else "o"
+    return f"gr-{b[:5]}-{b[5:]}-c{chop}-s{style}"
+
+
+def test_graded_registry_and_ids():
+    assert len(GRADED_AGENTS) == 70 and len(GRADED_FAMILIES) == 10
+    assert not set(GRADED_AGENTS) & set(RULE_AGENTS)  # the shipped pool (manifest) is unchanged
+    assert len(PROPOSED_POOL) == len(set(PROPOSED_POOL)) == 75
+    for aid, s in GRADED_AGENTS.items():
+        assert ID_PATTERN.match(aid) and s.id == aid and s.code == rp.CODE_GRADED
+        assert len(s.params) == NUM_PARAMS and get_rule_agent(aid) is s
+        # the family is the base the member was generated from: at most one reading differs
+        base = s.family.removeprefix("grade-").replace("-", "")
+        assert sum(x != y for x, y in zip(graded_readings(aid)[:10], base)) <= 1, aid
+    for k in range(10):  # neighbouring ring families differ in 2 readings, opposite ones in all 10
+        assert sum(x != y for x, y in zip(ring_base(k), ring_base((k + 1) % 10))) == 2
+        assert sum(x != y for x, y in zip(ring_base(k), ring_base((k + 5) % 10))) == 10
+    # any id of the grammar is an agent; the params encode it
+    s = get_rule_agent("gr-nioon-ooinn-cn-s9-t2-k")
+    p = s.params_array()
+    assert list(p[rp.G_COL_READ : rp.G_COL_READ + 5]) == [rp.READ_NEWEST, rp.READ_INFO, 2, 2, 1]
+    assert list(p[rp.G_RANK_READ : rp.G_RANK_READ + 5]) == [2, 2, rp.READ_INFO, 1, 1]
+    assert p[rp.G_CHOP] == rp.CHOP_NEWEST and p[rp.P_TYPE] == 2 and p[rp.G_TRUST_LIVES] == 2
+    assert p[rp.G_CAREFUL] == 1 and p[rp.G_ROBUST] == 0 and p[rp.G_GUARD] > 1 and p[rp.G_FALLBACK] == 0
+    p = get_rule_agent("gr-nnnnn-ooooo-co-s1-t3-f-r").params_array()
+    assert p[rp.G_TRUST_LIVES] == 3 and p[rp.G_FALLBACK] == 1 and p[rp.G_ROBUST] == 1 and p[rp.G_CAREFUL] == 0
+    assert get_rule_agent("gr-nnnnn-ooooo-co-s1").params_array()[rp.G_TRUST_LIVES] == 1
+    for bad in ("gr-nnnnn-ooooo-cx-s1", "gr-nnnn-ooooo-co-s1", "gr-nnnnn-ooooo-co-s1-t4", "gr-nnnnn-ooooo-co-s0"):
+        with pytest.raises(KeyError):
+            get_rule_agent(bad)
+
+
+@pytest.mark.parametrize(
+    "graded, legacy",
+    [
+        ("gr-nnnnn-ooooo-co-s3", "mix-cnro-03"),
+        ("gr-ooooo-nnnnn-cn-s5", "mix-corn-05"),
+        ("gr-nnnnn-iiiii-co-s1", "col-new-01"),
+        ("gr-iiiii-ooooo-cn-s6", "rank-old-06"),
+        ("gr-iiiii-nnnnn-co-s7", "rank-new-07"),
+    ],
+)
+def test_graded_agent_with_uniform_readings_is_the_convention_agent(graded, legacy):
+    """A graded agent without flags whose readings are uniform per hint type plays move for move like the
+    convention agent of codes 10-17 with that convention and style: same scores and game lengths in self-play
+    and with third agents over the same deals."""
+    g, c = get_rule_agent(graded), get_rule_agent(legacy)
+    others = [get_rule_agent(i) for i in ("piers", "rank-old-02", "col-old-04")]
+    specs = [g, c] + others
+    pairs = [[0, 0], [1, 1]] + [[0, k] for k in range(2, 5)] + [[1, k] for k in range(2, 5)]
+    seeds, seat = standard_games(120, seed=31)
+    scores, moves = play_rule_matrix(specs, pairs, seeds, seat, return_moves=True)
+    assert np.array_equal(scores[0], scores[1]) and np.array_equal(moves[0], moves[1])
+    assert np.array_equal(scores[2:5], scores[5:8]) and np.array_equal(moves[2:5], moves[5:8])
+
+
+def test_graded_games_are_legal_and_deterministic():
+    """Every graded agent with every other (a few games per pair), under truncation and keep-on-bomb too, and
+    results independent of batching: the loops raise on an illegal move."""
+    cp = cross_play_means(GRADED, 2, seed=12)
+    assert np.isfinite(cp).all()
+    seeds, seat = standard_games(30, seed=4)
+    pairs = np.array([[i, (i * 11 + 5) % len(GRADED)] for i in range(len(GRADED))])
+    for cfg in (GameConfig(max_moves=45), GameConfig(bomb_score="keep")):
+        scores = play_rule_matrix(GRADED, pairs, seeds, seat, cfg)
+        assert scores.min() >= 0 and scores.max() <= 25
+    m1 = play_rule_matrix(GRADED, pairs[:6], seeds, seat)
+    m2 = np.stack([play_rule_pair(GRADED[a], GRADED[b], seeds, seat) for a, b in pairs[:6]])
+    assert np.array_equal(m1, m2)
+    rev = play_rule_matrix(GRADED, pairs[:6], seeds[::-1].copy(), seat[::-1].copy())
+    assert np.array_equal(rev, m1[:, ::-1])
+
+
+def test_graded_protocol_wrapper_matches_play_rule_pair():
+    a, b = GRADED[2].id, GRADED[45].id
+    seeds = np.arange(60, 84, dtype=np.uint64)
+    direct = play_rule_pair(get_rule_agent(a), get_rule_agent(b), seeds, np.zeros(24, np.int8))
+    assert np.array_equal(run_engine_games(a, b, 60, 24), direct)
+
+
+def graded_focus(aid: str, is_color: bool, value: int, reveal: int, hand_len: int):
+    letter = graded_readings(aid)[(0 if is_color else 5) + value]
+    return focus_of({"n": "newest", "o": "oldest", "i": None}[letter], reveal, value, hand_len)
+
+
+@pytest.mark.parametrize("aid", ["gr-ooonn-nnnoo-cn-s1", "gr-noooo-oinnn-co-s7-r", "gr-oonnn-nnnoo-cn-s4-r-k"])
+def test_graded_hinter_points_only_at_playable_cards(aid):
+    """In self-play, every hint the agent reads as "play" (its reading of that very colour or rank) names a
+    playable card, or a card partner's knowledge after the hint shows cannot be playable."""
+    stats = {"play": 0, "harmless": 0}
+
+    def rec(eng, obs, legal, acts):
+        s = eng.state
+        for g in range(eng.batch):
+            if s.status[g] != 0:
+                continue
+            cur = int(s.cur[g])
+            a = int(acts[g, cur])
+            if a < 10:
+                continue
+            is_color = a < 15
+            value = a - 10 if is_color else a - 15
+            target = 1 - cur
+            n = int(s.hand_len[g, target])
+            cards = s.hand[g, target, :n]
+            reveal = sum(1 << j for j in range(n) if (cards[j] // 5 if is_color else cards[j] % 5) == value)
+            f = graded_focus(aid, is_color, value, reveal, n)
+            if f is None:
+                continue
+            card = int(cards[f])
+            if card % 5 == s.fireworks[g, card // 5]:
+                stats["play"] += 1
+                continue
+            ids = plausible_ids(s, g, target, f)
+            ids = {k for k in ids if (k // 5 == value if is_color else k % 5 == value) == bool((reveal >> f) & 1)}
+            alive = {k for k in ids if k % 5 >= s.fireworks[g, k // 5] and s.discards[g, k] < (3, 2, 2, 2, 1)[k % 5]}
+            assert not any(k % 5 == s.fireworks[g, k // 5] for k in alive), (aid, g, a)
+            stats["harmless"] += 1
+
+    run_engine_games(aid, aid, 700, 24, rec)
+    assert stats["play"] >= 100
+
+
+def test_graded_receiver_plays_the_focus_of_its_reading():
+    """Seat 0 opens with a colour hint touching two or more of seat 1's cards; a graded agent plays the newest or
+    the oldest touched card as its reading of that colour says, and none of them if it reads it as information."""
+    aid = "gr-noino-ooooo-co-s1"  # R newest, Y oldest, G information, W newest, B oldest
+    spec = get_rule_agent(aid)
+    checked = {"n": 0, "o": 0, "i": 0}
+    for seed in range(150):
+        eng = HanabiEngine(CFG, 1)
+        eng.reset(seed)
+        hand = eng.state.hand[0, 1, :5].copy()
+        vals = hand // 5
+        value = int(np.bincount(vals, minlength=5).argmax())
+        reveal = sum(1 << j for j in range(5) if vals[j] == value)
+        if bin(reveal).count("1") < 2:
+            continue
+        eng.step_current(np.array([10 + value]))
+        obs = eng.encode_hle_seat(0, 1)
+        legal = eng.legal_mask()[0, 1].copy()
+        act = rule_act(spec.code, spec.params_array(), obs, legal, np.ones(1, np.uint64))
+        letter = graded_readings(aid)[value]
+        want = graded_focus(aid, True, value, reveal, 5)
+        if letter == "i":
+            assert not (5 <= act < 10 and (reveal >> (act - 5)) & 1), (seed, act)
+        else:
+            assert act == 5 + want, (seed, letter, act)
+        checked[letter] += 1
+    assert min(checked.values()) >= 5, checked
+
+
+def test_graded_self_play_bands():
+    """Every graded agent is competent in self-play (>= 17 over 100 games; 19.4-22.4 on the 500 deals of
+    experiments/proposed_cp.csv), and the proposed pool's Walton-Rivers agents score >= 13 (Outer and Van den Bergh
+    are its weakest, 14.4-14.6)."""
+    sp = self_play_means(GRADED, 100, seed=9)
+    assert sp.min() >= 17.0, GRADED[int(sp.argmin())].id
+    assert sp.mean() >= 20.0
+    wr = self_play_means([get_rule_agent(i) for i in PROPOSED_POOL if not i.startswith("gr-")], 100, seed=9)
+    assert wr.min() >= 13.0
+
+
+def test_graded_cross_play_falls_with_the_number_of_differing_readings():
+    """The graded property on a small sample: a plain member of ring family 0 with plain members of families
+    0..5 (d = 0, 2, ..., 10 differing readings) scores less and less; two strict-trust agents (-t2) of opposite
+    families never bomb out (a misread hint at 1 life costs tempo, not the game) and keep a partial score;
+    d = 2 with a flagged partner stays >= 17."""
+    ids = [plain_member(0)] + [plain_member(k, 1) for k in range(6)]
+    ids += ["gr-ooooo-nnnnn-co-s5-t2", "gr-nnnnn-ooooo-co-s2-t2", "gr-onnnn-noooo-cn-s6-t2-r"]
+    specs = [get_rule_agent(i) for i in ids]
+    seeds, seat = standard_games(150, seed=123)
+    pairs = [[0, k] for k in range(1, 7)] + [[8, 7], [0, 9]]
+    scores, status = play_rule_matrix(specs, pairs, seeds, seat, return_status=True)
+    m = scores.mean(axis=1)
+    cp_by_d, cp_t2_far, cp_flag_near = m[:6], m[6], m[7]
+    assert (status[6] == 1).mean() <= 0.01 and (status[5] == 1).mean() >= 0.5  # 1 = out of life tokens
+    d = [sum(x != y for x, y in zip(graded_readings(ids[0])[:10], graded_readings(i)[:10])) for i in ids[1:7]]
+    assert d == [0, 2, 4, 6, 8, 10]
+    assert cp_by_d[0] >= 20.0 and cp_by_d[1] >= 15.0 and cp_by_d[5] <= 6.0, cp_by_d
+    assert np.all(np.diff(cp_by_d) < -0.5), cp_by_d  # strictly falling, by more than the noise
+    assert sum(5 <= x < 15 for x in cp_by_d) >= 2, cp_by_d  # intermediate values, not a cliff
+    assert cp_t2_far >= cp_by_d[5] + 5.0, (cp_t2_far, cp_by_d[5])
+    assert cp_flag_near >= 17.0, cp_flag_near
+
+
+def test_cli_graded_and_proposed_pools(capsys):
+    import json
+
+    from lh_bench.cli import main
+
+    assert main(["rule-agents", "list", "--pool", "proposed"]) == 0
+    out = capsys.readouterr().out
+    assert all(i in out for i in PROPOSED_POOL)
+    args = ["rule-agents", "selfplay", "--pool", "graded", "--family", "grade-nnnnn-ooooo", "--games", "4", "--json"]
+    assert main(args) == 0
+    res = json.loads(capsys.readouterr().out)
+    family = [i for i, s in GRADED_AGENTS.items() if s.family == "grade-nnnnn-ooooo"]
+    assert [r["id"] for r in res["agents"]] == family and len(family) == 7
+    assert main(["rule-agents", "selfplay", "--pool", "graded", "--ids", "iggi"]) == 2  # not in the graded pool
+    assert "unknown rule agent iggi" in capsys.readouterr().err

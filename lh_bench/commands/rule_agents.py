@@ -16,6 +16,7 @@ def register(sub) -> None:
     what = p.add_subparsers(dest="rule_what", metavar="WHAT", required=True)
 
     q = what.add_parser("list", help="every registered rule agent with its family and description")
+    q.add_argument("--pool", choices=("shipped", "graded", "proposed"), default="shipped")
     q.set_defaults(func=cmd_list)
 
     q = what.add_parser("selfplay", help="mean self-play score (± s.e.m.) and bomb-out rate of each agent")
@@ -42,25 +43,35 @@ def register(sub) -> None:
 def _selection(q) -> None:
     q.add_argument("--family", nargs="+", help="only these families")
     q.add_argument("--ids", nargs="+", help="only these agent ids")
+    q.add_argument(
+        "--pool",
+        choices=("shipped", "graded", "proposed"),
+        default="shipped",
+        help="shipped: the 64 agents of the shipped pool (default); graded: the graded ring agents; "
+        "proposed: the proposed default rule pool (graded ring + 5 Walton-Rivers agents)",
+    )
 
 
 def _specs(args):
-    from lh_bench.agents.rule_pool import FAMILIES, RULE_AGENTS
+    from lh_bench.agents.rule_pool import GRADED_AGENTS, PROPOSED_POOL, RULE_AGENTS, get_rule_agent
 
-    ids = list(RULE_AGENTS)
+    pool = getattr(args, "pool", "shipped")
+    ids = {"shipped": list(RULE_AGENTS), "graded": list(GRADED_AGENTS), "proposed": list(PROPOSED_POOL)}[pool]
+    agents = {i: get_rule_agent(i) for i in ids}
     if args.family:
-        unknown = [f for f in args.family if f not in FAMILIES]
+        families = list(dict.fromkeys(a.family for a in agents.values()))
+        unknown = [f for f in args.family if f not in families]
         if unknown:
-            raise LhBenchError(f"unknown family {', '.join(unknown)}; known: {', '.join(FAMILIES)}")
-        ids = [i for i in ids if RULE_AGENTS[i].family in args.family]
+            raise LhBenchError(f"unknown family {', '.join(unknown)}; known: {', '.join(families)}")
+        ids = [i for i in ids if agents[i].family in args.family]
     if args.ids:
-        unknown = [i for i in args.ids if i not in RULE_AGENTS]
+        unknown = [i for i in args.ids if i not in agents]
         if unknown:
             raise LhBenchError(f"unknown rule agent {', '.join(unknown)} (see 'lh-bench rule-agents list')")
         ids = [i for i in ids if i in args.ids]
     if not ids:
         raise LhBenchError("no agent selected")
-    return [RULE_AGENTS[i] for i in ids]
+    return [agents[i] for i in ids]
 
 
 def _positive(n: int, what: str) -> int:
@@ -70,9 +81,8 @@ def _positive(n: int, what: str) -> int:
 
 
 def cmd_list(args) -> int:
-    from lh_bench.agents.rule_pool import RULE_AGENTS
-
-    rows = [[s.id, s.family, s.code, s.description] for s in RULE_AGENTS.values()]
+    args.family = args.ids = None
+    rows = [[s.id, s.family, s.code, s.description] for s in _specs(args)]
     print(tabulate(rows, headers=["id", "family", "code", "description"]))
     return 0
 
