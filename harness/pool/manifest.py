@@ -21,6 +21,8 @@ from lh_bench.files import sha256_file
 
 POOL_NAME = "lh-bench-default"
 POOL_VERSION = 1
+#: the learner of the shipped tasks and of ``lh-bench tasks make`` unless one is given
+DEFAULT_LEARNER = "r2d2-iql-t1-s1"
 POOL_DIR = Path(__file__).resolve().parent
 MANIFEST_PATH = POOL_DIR / "pool_manifest.yaml"
 LEARNED_PATH = POOL_DIR / "pool_weights" / "learned.yaml"
@@ -57,9 +59,12 @@ class PoolAgent:
 class Pool:
     """The agents of one manifest, in manifest order."""
 
-    def __init__(self, name: str, version: int, agents: list[PoolAgent], path: Path | None = None):
+    def __init__(
+        self, name: str, version: int, agents: list[PoolAgent], path: Path | None = None, default_learner=None
+    ):
         self.name, self.version, self.path = name, version, path
         self.agents: dict[str, PoolAgent] = {a.id: a for a in agents}
+        self.default_learner: str | None = default_learner
 
     @property
     def ids(self) -> list[str]:
@@ -150,7 +155,10 @@ def _read_pool(path: Path) -> Pool:
     dup = sorted({i for i in ids if ids.count(i) > 1})
     if dup:
         raise LhBenchError(f"{path}: duplicate agent id(s) {', '.join(dup)}")
-    return Pool(str(data.get("pool", POOL_NAME)), int(data.get("version", 0)), agents, path)
+    learner = data.get("default_learner")
+    if learner is not None and learner not in ids:
+        raise LhBenchError(f"{path}: default_learner {learner!r} is not one of its agents")
+    return Pool(str(data.get("pool", POOL_NAME)), int(data.get("version", 0)), agents, path, learner)
 
 
 def registry_entries() -> list[PoolAgent]:
@@ -191,7 +199,13 @@ def build_manifest(self_play: dict[str, float] | None = None) -> dict:
         if self_play and a.id in self_play:
             d["self_play"] = round(float(self_play[a.id]), 4)
         agents.append({**d, **extra})
-    return {"pool": POOL_NAME, "version": POOL_VERSION, "players": 2, "agents": agents}
+    return {
+        "pool": POOL_NAME,
+        "version": POOL_VERSION,
+        "players": 2,
+        "default_learner": DEFAULT_LEARNER,
+        "agents": agents,
+    }
 
 
 def manifest_text(manifest: dict) -> str:

@@ -3,6 +3,7 @@
 pool: lh-bench-default
 version: 1
 players: 2
+default_learner: r2d2-iql-t1-s1
 agents:
 - id: legal-random
   kind: rule

@@ -43,6 +43,14 @@ def register(sub) -> None:
     q.add_argument("--groups", default="family", help="family|method, or a CSV agent table like the paper's")
     q.add_argument("--held-out", nargs="+", help="held-out ids for Inter-CP (default: all agents of other groups)")
     q.add_argument("--agents", action="store_true", help="print the per-agent table too")
+    q.add_argument(
+        "--bands",
+        action="store_true",
+        help="how graded the matrix is: the CP band histogram of all pairs, within- vs between-group means and "
+        "the learner's view (harness/pool/cp_bands.py)",
+    )
+    q.add_argument("--learner", help="--bands: the learner whose view is shown (default: the pool's default learner)")
+    q.add_argument("--vs-paper", action="store_true", help="--bands: the paper's matrix side by side")
     q.add_argument("--json", action="store_true")
     q.set_defaults(func=cmd_stats)
 
@@ -168,6 +176,8 @@ def cmd_stats(args) -> int:
         if not args.held_out:
             args.held_out = cp_io.agents_with_role(cp_io.read_agent_table(cp_io.PAPER_AGENTS))
     m, groups = _matrix_and_groups(args.cp, args.groups)
+    if args.bands:
+        return _print_bands(args, m, groups)
     held = args.held_out
     if held:
         unknown = [h for h in held if h not in m.ids]
@@ -202,6 +212,75 @@ def cmd_stats(args) -> int:
     if args.agents:
         rows = [list(per_agent.row(i).values()) for i in m.ids]
         print(tabulate(rows, headers=["id", "group", "SP", "Intra-CP", "Inter-CP"], floatfmt=".2f"))
+    return 0
+
+
+def _band_report(M, ids, groups, learner) -> dict:
+    from lh_bench.harness.pool import cp_bands
+
+    view = cp_bands.learner_view(M, ids, learner, groups) if learner else None
+    return {
+        "histogram": cp_bands.band_histogram(M).to_dict(),
+        "groups": cp_bands.group_means(M, groups, ids).to_dict(),
+        "learner": view.to_dict() if view else None,
+    }
+
+
+def _print_bands(args, m, groups) -> int:
+    from tabulate import tabulate
+
+    from lh_bench.harness.pool import cp_io
+    from lh_bench.harness.pool.cp_bands import BANDS
+
+    learner = args.learner
+    if learner is None and not args.paper and not args.cp:
+        learner = _pool().default_learner
+    if learner is None and args.paper:
+        learner = cp_io.agents_with_role(cp_io.read_agent_table(cp_io.PAPER_AGENTS), "learner")[0]
+    if learner is not None and learner not in m.ids:
+        raise LhBenchError(f"--learner {learner!r} is not in the matrix", 2)
+    reports = {"this": _band_report(m.mean, m.ids, groups, learner)}
+    if args.vs_paper:
+        pm, pids = cp_io.read_cp_csv(cp_io.PAPER_CP)
+        table = cp_io.read_agent_table(cp_io.PAPER_AGENTS)
+        plearner = cp_io.agents_with_role(table, "learner")[0]
+        reports["paper"] = _band_report(pm, pids, cp_io.method_groups(table, cp_io.PAPER_AGENTS), plearner)
+    if args.json:
+        print(json.dumps(reports, indent=2))
+        return 0
+    names = list(reports)
+    rows = []
+
+    def pct(x):
+        return f"{100 * x:.1f}%"
+
+    h = {k: r["histogram"] for k, r in reports.items()}
+    rows.append(["agents / pairs"] + [f"{h[k]['agents']} / {h[k]['pairs']}" for k in names])
+    for b, (lo, hi) in enumerate(BANDS):
+        rows.append([f"pairs at CP {lo:g}-{hi:g}"] + [pct(h[k]["shares"][b]) for k in names])
+    rows.append(["pairs at CP 5-15"] + [pct(h[k]["share_5_15"]) for k in names])
+    rows.append(["pairs at CP 15-25"] + [pct(h[k]["share_15_25"]) for k in names])
+    rows.append(["mean / median CP"] + [f"{h[k]['mean']:.2f} / {h[k]['median']:.2f}" for k in names])
+    g = {k: r["groups"] for k, r in reports.items()}
+    rows.append(["within-group mean CP"] + [f"{g[k]['within']:.2f}" for k in names])
+    rows.append(["between-group mean CP"] + [f"{g[k]['between']:.2f}" for k in names])
+    rows.append(["between / within"] + [f"{g[k]['ratio']:.2f}" for k in names])
+    lv = {k: r["learner"] for k, r in reports.items()}
+    if any(lv.values()):
+        rows.append(["learner"] + [v["learner"] if v else "-" for v in lv.values()])
+        counts = "/".join(f"{lo:g}-{hi:g}" for lo, hi in BANDS)
+        views = list(lv.values())
+
+        def each(fn):
+            return [fn(v) if v else "-" for v in views]
+
+        rows.append([f"learner's pool per band ({counts})"] + each(lambda v: "/".join(map(str, v["counts"]))))
+        rows.append(
+            ["learner's pool at CP 3-12"] + each(lambda v: f"{pct(v['share_3_12'])} from {v['groups_3_12']} groups")
+        )
+        rows.append(["learner's pool at CP 5-15"] + each(lambda v: pct(v["share_5_15"])))
+    headers = [""] + ["this matrix" if k == "this" else "the paper's" for k in names]
+    print(tabulate(rows, headers=headers))
     return 0
 
 
