@@ -31,19 +31,20 @@ writes it into the run manifest (``learner_init``) and the events log.
 **Per task** (``begin_task``): the learning rate ``CLConfig.task_lr(k)``, a fresh optimiser (Adam or SGD) and a
 fresh task replay, the target network synced at the task's first update and every ``target_sync`` updates
 after. ``end_task``: ER / A-GEM store the newest ``episodic_memory_size`` sequences of the task replay as that
-task's memory; EWC estimates the task's Fisher from ``fisher_batches`` minibatches of the task replay (the
-paper's estimate: squared minibatch gradient / batch size) and stores the parameters.
+task's memory; EWC takes the task's Fisher from its last training minibatch (the paper's estimate: squared
+minibatch gradient of the loss without the penalty / batch size; ``fisher_source="task_replay"``: from
+``fisher_batches`` fresh minibatches instead) and stores the parameters.
 
 **Few-shot copies** (the harness's ``begin_few_shot`` hook): a fresh buffer of ``few_shot_buffer_size``
-sequences, burn-in ``few_shot_burn_in``, a fresh optimiser of the same kind at ``few_shot_lr`` (the paper: the
-final lr), target sync every 5 updates, plain R2D2 updates (no replay of memories, no penalty, no dropout).
+sequences, burn-in ``few_shot_burn_in``, a fresh optimiser of the same kind at the current task's learning rate
+(``few_shot_lr`` if set), target sync every 5 updates, plain R2D2 updates (no replay of memories, no penalty, no
+dropout).
 
 Deviations from the paper's code, on purpose: ER refreshes a memory's priorities from the TD errors of the joint
-forward pass (the code runs a second forward pass on the memory batch); A-GEM updates each memory's priorities
-from the reference pass (the code's third-task mix-up, quirk Q6, is not replicated); EWC's Fisher is taken
-from fresh minibatches of the task replay at ``end_task`` rather than from the task's last training minibatch;
-online EWC keeps the code's penalty scale (gamma x number of finished tasks, quirk Q5) unless
-``ewc_paper_online=False``; dropout exists (the code parses it and never uses it).
+forward pass (the code runs a second forward pass on the memory batch); A-GEM updates each memory's priorities from
+the reference pass (the code's third-task mix-up, quirk Q6, is not replicated); online EWC keeps the code's penalty
+scale (gamma x number of finished tasks, quirk Q5) unless ``ewc_paper_online=False``; dropout exists (the code
+parses it and never uses it).
 
 State: ``state_dict`` holds the R2D2 learner's state (weights, optimiser, task replay, partial episodes, RNGs)
 plus the baseline's (settings, counters, episodic memories, Fishers and anchors, the dropout generator), so a
@@ -262,9 +263,9 @@ class CLLearner(R2D2Agent):
         """The harness's few-shot copy: fresh small buffer and optimiser, plain updates (module docstring)."""
         self.few_shot = True
         self.task_updates = 0
-        self.lr = float(self.cl.few_shot_lr or self.cl.lr)
+        self.lr = float(self.cl.few_shot_lr or self.cl.task_lr(max(0, self.task_index)))
         self.optim = self._new_optim(self.lr)
-        self.replay, self.builder = None, None
+        self.drop_replay()
         self.ensure_replay(1, capacity=self.sizes["few_shot_capacity"])
 
     def ready(self, min_items: int | None = None) -> bool:
@@ -438,6 +439,8 @@ class EWC(CLLearner):
         self.fishers: list[dict[str, torch.Tensor]] = []  # offline: one per task; online: at most one
         self.anchors: list[dict[str, torch.Tensor]] = []
         self.tasks_done = 0
+        self.last_grad: dict[str, torch.Tensor] | None = None  # the last training minibatch's loss gradient
+        self.last_batch = 0
 
     def penalty(self) -> torch.Tensor:
         """The EWC penalty of the current parameters (0 before the first task ends)."""
@@ -452,16 +455,23 @@ class EWC(CLLearner):
 
     def _gradient(self, batch, weights):
         loss, prio, stats = self.loss(batch, weights)
+        loss.backward()
+        if self.cl.fisher_source == "last_batch":  # the Fisher of the task's last update (the paper's code)
+            self.last_grad = {
+                n: (p.grad.detach().clone() if p.grad is not None else torch.zeros_like(p))
+                for n, p in self.online.named_parameters()
+            }
+            self.last_batch = int(weights.shape[0])
         if self.fishers:
             pen = self.penalty()
-            loss = loss + self.cl.ewc_lambda * pen
+            (self.cl.ewc_lambda * pen).backward()
             stats["ewc_penalty"] = float(pen.detach())
-        loss.backward()
         return stats, prio
 
     def estimate_fisher(self) -> dict[str, torch.Tensor]:
-        """The paper's Fisher of the current task: squared IS-weighted minibatch gradient / batch size, averaged
-        over ``fisher_batches`` minibatches of the task replay (priorities untouched, no dropout)."""
+        """``fisher_source = "task_replay"``: the paper's estimator (squared IS-weighted minibatch gradient / batch
+        size) averaged over ``fisher_batches`` fresh minibatches of the task replay (priorities untouched, no
+        dropout)."""
         bs = self.batch_size_now()
         named = list(self.online.named_parameters())
         total = {n: torch.zeros_like(p) for n, p in named}
@@ -477,9 +487,15 @@ class EWC(CLLearner):
         return total
 
     def end_task(self, index: int, partner_id: str) -> None:
-        if self.replay is None or len(self.replay) == 0:
-            return  # nothing learnt from this task: no Fisher (as the code when a task ends early)
-        fisher = self.estimate_fisher()
+        if self.cl.fisher_source == "last_batch":
+            if self.last_grad is None:
+                return  # no update in this task: no Fisher (as the code when a task ends early)
+            fisher = fisher_from_grads(self.last_grad, self.last_batch)
+            self.last_grad = None
+        elif self.replay is None or len(self.replay) == 0:
+            return
+        else:
+            fisher = self.estimate_fisher()
         star = {k: v.detach().clone() for k, v in self.online.named_parameters()}
         if self.cl.ewc_online:
             old = self.fishers[0] if self.fishers else None
@@ -494,12 +510,17 @@ class EWC(CLLearner):
             "fishers": [_copy_tensors(f) for f in self.fishers],
             "anchors": [_copy_tensors(a) for a in self.anchors],
             "tasks_done": self.tasks_done,
+            "last_grad": None if self.last_grad is None else _copy_tensors(self.last_grad),
+            "last_batch": self.last_batch,
         }
 
     def _load_method_state(self, d: dict) -> None:
         self.fishers = [{k: v.to(self.device) for k, v in f.items()} for f in d["fishers"]]
         self.anchors = [{k: v.to(self.device) for k, v in a.items()} for a in d["anchors"]]
         self.tasks_done = int(d["tasks_done"])
+        g = d.get("last_grad")
+        self.last_grad = None if g is None else {k: v.to(self.device) for k, v in g.items()}
+        self.last_batch = int(d.get("last_batch", 0))
 
 
 # ------------------------------------------------------------------------------------------ multi-task

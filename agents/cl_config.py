@@ -21,6 +21,7 @@ import dataclasses
 from dataclasses import asdict, dataclass, fields
 
 OPTIMIZERS = ("adam", "sgd")
+FISHER_SOURCES = ("last_batch", "task_replay")
 METHODS = ("naive", "er", "agem", "ewc", "mtl")
 #: The baseline learners of :mod:`lh_bench.agents.baselines` by class name (``--agent lh_bench.agents.baselines:NAME``)
 BASELINE_NAMES = (
@@ -54,14 +55,15 @@ class CLConfig:
     ewc_gamma: float = 1.0
     ewc_online: bool = False
     ewc_paper_online: bool = True  # online penalty x gamma x tasks so far, as the paper's code (quirk Q5)
-    fisher_batches: int = 1  # minibatches of the task replay averaged into the Fisher (the paper: 1)
+    fisher_source: str = "last_batch"  # last_batch: the task's last training minibatch (the paper); task_replay
+    fisher_batches: int = 1  # task_replay: minibatches of the task replay averaged into the Fisher
     # ----- multi-task
     mtl_batch_factor: int = 4  # 128 = 4 x 32
     mtl_buffer_factor: int = 5  # 163,840 = 5 x 32,768
     # ----- "stable" options
     dropout: float = 0.0  # on the outputs of the feed-forward trunk during updates only
     # ----- few-shot copies
-    few_shot_lr: float = 0.0  # 0: lr
+    few_shot_lr: float = 0.0  # 0: the current task's rate (task_lr), as the paper's final_lr without decay
     few_shot_target_sync: int = 5
     # ----- a fresh network (when the task's learner has no weights) and threads
     fresh_type: int = 2  # the paper learner iql_2p_210 is Type-2
@@ -73,6 +75,8 @@ class CLConfig:
             raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
         if self.optimizer not in OPTIMIZERS:
             raise ValueError(f"optimizer must be one of {OPTIMIZERS}, got {self.optimizer!r}")
+        if self.fisher_source not in FISHER_SOURCES:
+            raise ValueError(f"fisher_source must be one of {FISHER_SOURCES}, got {self.fisher_source!r}")
         if self.memory_priority not in ("td", "fifo", "reward"):
             raise ValueError(f"memory_priority must be td, fifo or reward, got {self.memory_priority!r}")
         if not 0.0 <= self.dropout < 1.0:

@@ -64,6 +64,7 @@ from lh_bench.suite.engine import HanabiEngine
 from .agent_loading import load_policy, resolve_factory
 from .checkpoints import KEEP_CHOICES, Checkpointer
 from .evaluate import evaluate_pair
+from .exploration import ExploringPartner
 from .learner import LEARNER_METHODS, is_multi_task
 from .play import AgentError, derive_seed, guarded_call, play_games
 from .pool import POOL_DIR, load_agent, load_pool
@@ -98,7 +99,8 @@ def learner_factory(agent: str, spec: Any, budget: Any, device: str, extra: Mapp
 
     Offered keywords: ``seed``, ``budget`` (dict), ``budget_name`` (``smoke``/``small``/``paper``), ``config``
     (``GameConfig``), ``encoding`` (the spec's), ``device``, ``initial`` (the spec's learner, see
-    :func:`initial_learner`) and any ``extra``. A constructor with ``**kwargs`` gets them all.
+    :func:`initial_learner`), ``partners`` (the task's partner ids, in task order) and any ``extra``. A
+    constructor with ``**kwargs`` gets them all.
     """
     learner = spec.learner
     offered = {
@@ -108,6 +110,7 @@ def learner_factory(agent: str, spec: Any, budget: Any, device: str, extra: Mapp
         "encoding": spec.encoding,
         "device": device,
         "initial": initial_learner(learner.id, learner.weights, learner.sha256),
+        "partners": list(spec.partners),
         **dict(extra or {}),
     }
 
@@ -220,6 +223,7 @@ class ContinualHarness:
             held_out=tuple(self.held_out_ids),
             eval={"games": self.budget.eval_games, "seed": self.spec.seeds.eval},
             few_shot=bool(self.spec.evaluation.few_shot),
+            protocol=self.spec.protocol.as_dict(),
             learner_id=self.spec.learner.id,
             groups=agent_groups(self.partner_ids + self.held_out_ids + [self.spec.learner.id or ""]),
         )
@@ -425,10 +429,13 @@ class ContinualHarness:
         self._call(learner.set_mode, "set_mode", ctx, "train")
         if hasattr(partner, "set_mode"):
             guarded_call(pid, ctx, "set_mode", partner.set_mode, "eval", timeout=self._limit(pid))
+        if self.spec.protocol.partner_exploration:
+            partner = ExploringPartner(partner)
         seeds = [derive_seed(seed, 0), derive_seed(seed, 1)]
         return play_games(
             self._engine(B), (learner, partner), (self.name, pid), deals, seat0, seeds,
-            learner_role=0, where=ctx, timeout=(self.timeout, self._limit(pid)),
+            learner_role=0, partner_experience=self.spec.protocol.partner_experience, where=ctx,
+            timeout=(self.timeout, self._limit(pid)),
         )  # fmt: skip
 
     def _eval_row(self, clone: Any, ids: Sequence[str], ctx: str) -> dict:

@@ -17,7 +17,10 @@ thread of the process; a hang inside compiled code that never returns to the int
 
 What the callers add, through arguments rather than copies of the loop:
 
-- ``learner_role``: that role's policy also gets ``observe(...)`` after every step (training);
+- ``learner_role``: that role's policy also gets ``observe(...)`` after every step (training); with
+  ``partner_experience``, a learner that has ``observe_partner`` also gets the other seat's step, in the
+  learner's own encoding and with the partner's move (the paper's code puts both seats' transitions into the
+  learner's buffer);
 - ``hooks``: objects with any of ``before_step(engine, actions, running)`` (the state s_t and the moves chosen:
   int64[B, 2], the no-op for seats not on turn; ``running`` bool[B]), ``after_step(engine, actions, running)``
   (the state s_{t+1}; ``engine.state.la_*`` describe the move) and ``redealt(engine, rows)`` (bool[B]); hooks read
@@ -229,6 +232,7 @@ def play_games(
     reset_seeds: Sequence[int],
     *,
     learner_role: int | None = None,
+    partner_experience: bool = False,
     where: str = "",
     timeout: Timeout = None,
     game_offset: int = 0,
@@ -252,6 +256,9 @@ def play_games(
     if episodes < 1 or (episodes > 1 and redeal is None):
         raise ValueError("episodes must be >= 1, and more than one needs redeal")
     validate = validate or validate_actions
+    observe_partner = None
+    if learner_role is not None and partner_experience:
+        observe_partner = getattr(policies[learner_role], "observe_partner", None)
     B = engine.batch
     rows = np.arange(B)
     seats = [seat_rows(seat0, 0), seat_rows(seat0, 1)]
@@ -293,6 +300,10 @@ def play_games(
                 greedy[on_turn] = g[on_turn]
             if r == learner_role:
                 seen = (o, lg, a)
+        if observe_partner is not None:
+            pr = 1 - learner_role
+            seen_partner = (obs[policies[learner_role].encoding][rows, seats[pr]], mask[rows, seats[pr]],
+                            actions[rows, seats[pr]])  # fmt: skip
         observer.before_step(np.where(greedy == noop, -1, greedy))
         _call_hooks(hooks, "before_step", engine, actions, running.copy())
         reward, done = engine.step(actions)
@@ -305,6 +316,11 @@ def play_games(
                 names[learner_role], at, "observe", pol.observe, seen[0], seen[1], seen[2], reward, newly.copy(),
                 first.copy(), timeout=limits[learner_role],
             )  # fmt: skip
+            if observe_partner is not None:
+                guarded_call(
+                    names[learner_role], at, "observe_partner", observe_partner, *seen_partner, reward,
+                    newly.copy(), first.copy(), timeout=limits[learner_role],
+                )  # fmt: skip
         first[:] = False
         games_done[newly] += 1
         again = newly & (games_done < episodes)

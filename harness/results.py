@@ -80,6 +80,7 @@ class ResultsContext:
     held_out: tuple[str, ...]
     eval: dict
     few_shot: bool
+    protocol: dict
     learner_id: str | None
     groups: Mapping[str, str | None]
 
@@ -100,6 +101,7 @@ def run_results(ctx: ResultsContext, states: Sequence[SeedState]) -> dict:
         "eval_agents": list(ctx.eval_agents),
         "held_out": list(ctx.held_out),
         "eval": dict(ctx.eval),
+        "protocol": dict(ctx.protocol),
         "per_seed": per_seed,
         "aggregate": aggregate(complete),
     }

@@ -14,6 +14,7 @@ A spec (``harness/task_schema.json``, JSON Schema draft 2020-12; loaded with ``y
     #             groups: CSV|default, diversity_weight: 0.5}}           (rules: harness/task_derive.py)
     held_out: [iql_2p_510]        # optional: unseen agents for GIS / Inter-CP
     evaluation: {eval_every: 25, games: 5000, zero_shot: {enabled: true}, few_shot: {enabled: true, updates: 50}}
+    protocol: {partner_experience: true, partner_exploration: true}   # optional; defaults = the paper's code
     seeds: {train: [10, 11, 12, 13, 14], eval: 9917}   # run r uses train[r]
     budgets: {smoke: {...}, small: {...}, paper: {...}}  # each preset is merged over DEFAULT_BUDGETS
     derived_from: {...}           # written by ``lh-bench tasks make``; informational
@@ -33,6 +34,7 @@ import copy
 import hashlib
 import json
 import os
+import re
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, fields
 from functools import lru_cache
@@ -61,6 +63,8 @@ DEFAULT_EVALUATION = {
     "few_shot": {"enabled": True, "updates": 50},
 }
 DEFAULT_SEEDS = {"train": [10, 11, 12, 13, 14], "eval": 9917}
+#: The continual protocol's options (docs/paper-protocol.md); each default is what the paper's code does.
+DEFAULT_PROTOCOL = {"partner_experience": True, "partner_exploration": True}
 #: Budget presets. ``paper`` is the released scripts' (500 epochs x 200 updates per task, batch 32,
 #: 32,768-sequence buffer kept whole as episodic memory, 10k burn-in, 10 threads x 80 games, 5 runs; its evaluation
 #: keys come from ``evaluation``). ``smoke`` is sized for a CI run of about a minute, ``small`` for a laptop: with
@@ -113,7 +117,8 @@ BUDGET_NAMES = tuple(DEFAULT_BUDGETS)
 #: Budget keys that default to the ``evaluation`` section: budget key -> (evaluation path)
 EVAL_LINKED = {"eval_every": ("eval_every",), "eval_games": ("games",), "few_shot_updates": ("few_shot", "updates")}
 TOP_ORDER = (
-    "id version description players scoring encoding learner partners held_out evaluation seeds budgets derived_from"
+    "id version description players scoring encoding learner partners held_out evaluation protocol seeds budgets "
+    "derived_from"
 ).split()
 ROOT = "<root>"
 
@@ -152,6 +157,18 @@ class Evaluation:
     zero_shot: bool
     few_shot: bool
     few_shot_updates: int
+
+
+@dataclass(frozen=True)
+class Protocol:
+    """Options of the continual protocol: ``partner_experience`` (the partner seat's transitions reach the
+    learner's ``observe_partner``), ``partner_exploration`` (partners play epsilon-greedy in training games)."""
+
+    partner_experience: bool = True
+    partner_exploration: bool = True
+
+    def as_dict(self) -> dict[str, bool]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
 @dataclass(frozen=True)
@@ -206,6 +223,7 @@ class TaskSpec:
     seeds: Seeds
     budgets: Mapping[str, Budget]
     derived_from: Mapping[str, Any] | None = None
+    protocol: Protocol = field(default_factory=Protocol)
     path: Path | None = field(default=None, compare=False)
     source_sha256: str | None = field(default=None, compare=False)
 
@@ -244,6 +262,7 @@ class TaskSpec:
                 "zero_shot": {"enabled": self.evaluation.zero_shot},
                 "few_shot": {"enabled": self.evaluation.few_shot, "updates": self.evaluation.few_shot_updates},
             },
+            "protocol": self.protocol.as_dict(),
             "seeds": {"train": list(self.seeds.train), "eval": self.seeds.eval},
             "budgets": {name: b.as_dict() for name, b in self.budgets.items()},
         }
@@ -294,11 +313,16 @@ def _show(value: Any) -> str:
     return repr(value)
 
 
+_PLAIN_KEY = re.compile(r"[A-Za-z0-9_.<> ,-]+")  # keys, and the "line L, column C" of YAML errors
+
+
 def _fmt_path(path: Iterable[Any]) -> str:
     out = ""
     for part in path:
         if isinstance(part, int) and not isinstance(part, bool):
             out += f"[{part}]"
+        elif not _PLAIN_KEY.fullmatch(str(part)):
+            out += f"[{str(part)!r}]"  # a key with spaces, newlines or other characters, quoted
         else:
             out += f".{part}" if out else str(part)
     return out or ROOT
@@ -784,6 +808,7 @@ def _analyse(
                 seeds=seeds,
                 budgets=MappingProxyType(budgets),
                 derived_from=_freeze(record) if record is not None else None,
+                protocol=Protocol(**_merged(DEFAULT_PROTOCOL, data.get("protocol"))),
             )
     unique = sorted(set(errors + check.errors), key=_sort_key)
     return [f"{label}: {_fmt_path(p)}: {m}" for p, m in unique], spec

@@ -92,6 +92,7 @@ class R2D2Agent:
         self.bc_mode = False  # the behaviour-cloning warm start adds the large-margin loss
         self.replay: SequenceReplay | None = None
         self.builder: EpisodeBuilder | None = None
+        self.partner_builder: EpisodeBuilder | None = None  # the partner seat's episodes (observe_partner)
         self._ctx: acting.RowContext | None = None
         self.task_index = -1
 
@@ -136,7 +137,7 @@ class R2D2Agent:
 
     def drop_replay(self) -> None:
         """Forget the replay and any partial episodes (e.g. between the warm start and RL)."""
-        self.replay, self.builder = None, None
+        self.replay, self.builder, self.partner_builder = None, None, None
 
     # ------------------------------------------------------------------ acting
     def _pin_threads(self) -> None:
@@ -174,6 +175,22 @@ class R2D2Agent:
 
         ``aux_target`` (optional uint8[B, hand*3], the own-hand trinary target) is only known to a harness
         that can see the hidden cards; without it the AUX loss of those items is zero."""
+        acting.observe_rows(self, self._packed_step(obs, legal, action, reward, aux_target), first, done, seats=1)
+
+    def observe_partner(self, obs, legal, action, reward, done, first) -> None:
+        """Optional learner hook: the partner seat's step in the same B games, seen in this learner's encoding
+        (``obs`` is the partner's view, ``action`` the partner's move). Its episodes go into the same replay as
+        the learner's own (IQL items), as in the paper's code, through a second episode builder."""
+        step = self._packed_step(obs, legal, action, reward, None)
+        B = step["action"].shape[0]
+        replay = self.replay if self.replay is not None else self.ensure_replay(1)
+        pb = self.partner_builder
+        if pb is None or pb.rows != B or not (pb.layout is replay.layout or pb.layout == replay.layout):
+            self.partner_builder = pb = EpisodeBuilder(replay.layout, B)
+        pb.add(step, first, done, replay, 1)
+
+    def _packed_step(self, obs, legal, action, reward, aux_target) -> dict[str, np.ndarray]:
+        """One step of B rows as the episode builder stores it (packed bits; see :meth:`observe`)."""
         obs = np.asarray(obs, dtype=np.float32)
         B = obs.shape[0]
         bits = hle_bits_from_sad(obs, self.game)
@@ -189,7 +206,7 @@ class R2D2Agent:
         if self.config.aux_weight > 0:
             a = np.zeros((B, self.game.hand_size * 3), np.uint8) if aux_target is None else aux_target
             step["aux"] = np.packbits(np.asarray(a, dtype=np.uint8), axis=-1)[:, None]
-        acting.observe_rows(self, step, first, done, seats=1)
+        return step
 
     # ------------------------------------------------------------------ learning
     def loss(self, batch: dict[str, torch.Tensor], weights: torch.Tensor):
@@ -312,8 +329,7 @@ class R2D2Agent:
         """A fresh optimiser and replay per task, as in the original's continual training."""
         self.task_index = int(index)
         self.optim = self._new_optim(self.lr)
-        self.replay = None
-        self.builder = None
+        self.drop_replay()
 
     def end_task(self, index: int, partner_id: str) -> None:
         """Plain R2D2 consolidates nothing."""
@@ -353,6 +369,8 @@ class R2D2Agent:
             d["replay_seats"] = self.replay.layout.seats
         if self.builder is not None:
             d["builder"] = self.builder.state_dict()
+        if self.partner_builder is not None:
+            d["partner_builder"] = self.partner_builder.state_dict()
         if self._ctx is not None:
             d["ctx"] = {
                 "hid": self._ctx.hid.detach().cpu().clone(),
@@ -374,7 +392,7 @@ class R2D2Agent:
         self.mode = str(d["mode"])
         self.task_index = int(d["task_index"])
         set_rng_state(self.rng, d["rng"])
-        self.replay, self.builder = None, None
+        self.drop_replay()
         if "replay" in d:
             self.ensure_replay(int(d["replay_seats"]), capacity=int(d["replay"]["capacity"]))
             self.replay.load_state_dict(d["replay"])
@@ -382,6 +400,10 @@ class R2D2Agent:
             rows = int(d["builder"]["pos"].shape[0])
             self.builder = EpisodeBuilder(self.layout(int(d.get("replay_seats", 1))), rows)
             self.builder.load_state_dict(d["builder"])
+        if "partner_builder" in d:
+            rows = int(d["partner_builder"]["pos"].shape[0])
+            self.partner_builder = EpisodeBuilder(self.layout(1), rows)
+            self.partner_builder.load_state_dict(d["partner_builder"])
         if "ctx" in d:
             c = d["ctx"]
             self._ctx = acting.new_context(self, int(c["eps"].shape[0]))
