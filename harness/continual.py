@@ -207,6 +207,7 @@ class ContinualHarness:
         self.make_partner = make_partner or partner_factory(settings.device)
         self.partner_ids = list(self.spec.partners)
         self.held_out_ids = list(self.spec.held_out)
+        self.held_out_seen_ids = list(self.spec.held_out_seen)
         self.eval_ids = self.partner_ids + [INITIAL_SELF]
         self.name = settings.agent
         self.timeout = settings.timeout
@@ -221,11 +222,14 @@ class ContinualHarness:
             partners=tuple(self.partner_ids),
             eval_agents=tuple(self.eval_ids),
             held_out=tuple(self.held_out_ids),
+            held_out_seen=tuple(self.held_out_seen_ids),
             eval={"games": self.budget.eval_games, "seed": self.spec.seeds.eval},
             few_shot=bool(self.spec.evaluation.few_shot),
             protocol=self.spec.protocol.as_dict(),
             learner_id=self.spec.learner.id,
-            groups=agent_groups(self.partner_ids + self.held_out_ids + [self.spec.learner.id or ""]),
+            groups=agent_groups(
+                self.partner_ids + self.held_out_ids + self.held_out_seen_ids + [self.spec.learner.id or ""]
+            ),
         )
 
     # -------------------------------------------------------------- public
@@ -288,6 +292,8 @@ class ContinualHarness:
         clone = self._restore(self.seed, initial_sd, ctx)
         state.before = self._eval_row(clone, self.eval_ids, ctx)
         state.held_out["before"] = self._eval_row(clone, self.held_out_ids, ctx) if self.held_out_ids else None
+        if self.held_out_seen_ids:
+            state.held_out_seen["before"] = self._eval_row(clone, self.held_out_seen_ids, ctx)
         state.sp["before"] = state.before["mean"][-1]  # the initial learner with its frozen copy
         self._checkpoint(state, "before", initial_sd)
 
@@ -384,6 +390,9 @@ class ContinualHarness:
         if end_of_task and self.held_out_ids:
             row = self._eval_row(clone, self.held_out_ids, f"{ctx} (held-out)")
             state.held_out["end_of_task"].append({"task": k, **row})
+        if end_of_task and self.held_out_seen_ids:
+            row = self._eval_row(clone, self.held_out_seen_ids, f"{ctx} (held-out, seen groups)")
+            state.held_out_seen["end_of_task"].append({"task": k, **row})
         if end_of_task and k == len(self.partner_ids) - 1:
             other = self._restore(self.seed, sd, ctx)
             r = self._pair(clone, other, self.name, f"{ctx} (self-play)")

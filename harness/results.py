@@ -37,7 +37,8 @@ class SeedState:
     ``checkpoints``: one dict per evaluation (index, task, partner, epoch, global_epoch, end_of_task);
     ``zero_shot`` / ``few_shot``: ``{"mean", "sem", "perfect_rate"}``, each a list (one row per checkpoint) of
     lists (one entry per evaluation agent: the partners, then the initial self); ``before``: the initial
-    learner's row; ``held_out``: ``{"before": row or None, "end_of_task": [{"task", **row}]}``; ``sp``: the
+    learner's row; ``held_out`` / ``held_out_seen``: ``{"before": row or None, "end_of_task": [{"task", **row}]}``
+    (agents of unseen groups / of the learner's and the partners' groups); ``sp``: the
     learner's self-play ``{"before", "after"}`` in points; ``train``: one dict per epoch (task, epoch, score, the
     learner's diagnostics).
     """
@@ -52,6 +53,7 @@ class SeedState:
     few_shot: dict = field(default_factory=_score_rows)
     before: dict | None = None
     held_out: dict = field(default_factory=lambda: {"before": None, "end_of_task": []})
+    held_out_seen: dict = field(default_factory=lambda: {"before": None, "end_of_task": []})
     sp: dict = field(default_factory=lambda: {"before": None, "after": None})
     train: list = field(default_factory=list)
 
@@ -78,6 +80,7 @@ class ResultsContext:
     partners: tuple[str, ...]
     eval_agents: tuple[str, ...]
     held_out: tuple[str, ...]
+    held_out_seen: tuple[str, ...]
     eval: dict
     few_shot: bool
     protocol: dict
@@ -100,6 +103,7 @@ def run_results(ctx: ResultsContext, states: Sequence[SeedState]) -> dict:
         "partners": list(ctx.partners),
         "eval_agents": list(ctx.eval_agents),
         "held_out": list(ctx.held_out),
+        "held_out_seen": list(ctx.held_out_seen),
         "eval": dict(ctx.eval),
         "protocol": dict(ctx.protocol),
         "per_seed": per_seed,
@@ -119,11 +123,13 @@ def seed_results(ctx: ResultsContext, st: SeedState) -> dict:
         "zero_shot": {**st.zero_shot, "metrics": online(st.zero_shot["mean"], task_of)},
         "few_shot": None,
         "held_out": st.held_out,
+        "held_out_seen": st.held_out_seen,
         "train": st.train,
     }
     if ctx.few_shot:
         out["few_shot"] = {**st.few_shot, "metrics": online(st.few_shot["mean"], task_of)}
-    out["gis"] = gis(ctx, st)
+    out["gis"] = gis(ctx.held_out, st.held_out)
+    out["gis_seen"] = gis(ctx.held_out_seen, st.held_out_seen)
     out["learner_cp"] = learner_cp(ctx, st)
     out["final"] = final_values(out)
     return out
@@ -139,11 +145,10 @@ def online(rows: list, task_of: np.ndarray) -> dict:
     return json_safe({k: out[k] for k in ("current", "A", "F", "F_end_of_task", "FT")})
 
 
-def gis(ctx: ResultsContext, st: SeedState) -> dict | None:
-    """The held-out means before training and at each task's end, and GIS (both variants); None without
-    held-out agents."""
-    ho = st.held_out
-    if not ctx.held_out or ho["before"] is None:
+def gis(agents: Sequence[str], ho: dict) -> dict | None:
+    """The mean score over ``agents`` (the held-out rows ``ho``) before training and at each task's end, and GIS
+    (both variants); None without such agents."""
+    if not agents or ho["before"] is None:
         return None
     m = [float(np.mean(ho["before"]["mean"]))] + [float(np.mean(r["mean"])) for r in ho["end_of_task"]]
     return {
@@ -154,19 +159,19 @@ def gis(ctx: ResultsContext, st: SeedState) -> dict | None:
 
 
 def learner_cp(ctx: ResultsContext, st: SeedState) -> dict:
-    """The learner's SP, Intra-CP (over the partners and held-out agents of its own group) and Inter-CP (over the
-    held-out agents), before and after continual training, /25."""
+    """The learner's SP, Intra-CP (over the partners and the held-out agents of both lists that are of its own
+    group) and Inter-CP (over the held-out agents of unseen groups), before and after continual training, /25."""
     group = ctx.groups.get(ctx.learner_id or "")
     out: dict[str, Any] = {"group": group}
     for when in ("before", "after"):
         if when == "before":
             zs = st.before["mean"][:-1] if st.before else None
             ho = st.held_out["before"]["mean"] if st.held_out["before"] else None
+            hs = st.held_out_seen["before"]["mean"] if st.held_out_seen["before"] else None
         else:
             last_task = len(ctx.partners) - 1
-            ends = [r for r in st.held_out["end_of_task"] if r["task"] == last_task]
             zs = st.zero_shot["mean"][-1][:-1] if st.complete and st.zero_shot["mean"] else None
-            ho = ends[-1]["mean"] if ends else None
+            ho, hs = (_last_row(rows, last_task) for rows in (st.held_out, st.held_out_seen))
         sp = st.sp[when]
         scores, same = [], []
         if zs is not None:
@@ -175,12 +180,20 @@ def learner_cp(ctx: ResultsContext, st: SeedState) -> dict:
         if ho is not None:
             scores += list(ho)
             same += [group is not None and ctx.groups.get(h) == group for h in ctx.held_out]
+        if hs is not None:
+            scores += list(hs)
+            same += [group is not None and ctx.groups.get(h) == group for h in ctx.held_out_seen]
         out[when] = {
             "sp": None if sp is None else metrics.self_play_score(sp, metrics.MAX_SCORE),
             "intra_cp": metrics.learner_intra_cp(scores, same, metrics.MAX_SCORE) if scores else None,
             "inter_cp": metrics.learner_inter_cp(ho, metrics.MAX_SCORE) if ho is not None else None,
         }
     return json_safe(out)
+
+
+def _last_row(rows: dict, task: int) -> list | None:
+    ends = [r for r in rows["end_of_task"] if r["task"] == task]
+    return ends[-1]["mean"] if ends else None
 
 
 def final_values(seed_res: dict) -> dict:
@@ -196,6 +209,8 @@ def final_values(seed_res: dict) -> dict:
     g = seed_res.get("gis")
     out["gis.intended"] = g["intended"][-1] if g and g["intended"] else None
     out["gis.full_convolution"] = g["full_convolution"][-1] if g and g["full_convolution"] else None
+    g = seed_res.get("gis_seen")
+    out["gis_seen.intended"] = g["intended"][-1] if g and g["intended"] else None
     for when in ("before", "after"):
         for key in ("sp", "intra_cp", "inter_cp"):
             out[f"learner_cp.{when}.{key}"] = seed_res["learner_cp"][when][key]

@@ -11,8 +11,9 @@ A spec (``harness/task_schema.json``, JSON Schema draft 2020-12; loaded with ``y
     learner: iql_2p_210           # required: a pool id, or {weights: rel/path.pt, sha256: HEX64, id: POOL_ID?}
     partners: [vdn_op_2p_7771, vdn_2p_726]             # required: pool ids in task order, or
     #   {derive: {difficulty: easy|hard, count: K, exclude: [ids, groups, has:TOKEN], cp: CSV|default,
-    #             groups: CSV|default, diversity_weight: 0.5}}           (rules: harness/task_derive.py)
-    held_out: [iql_2p_510]        # optional: unseen agents for GIS / Inter-CP
+    #             groups: CSV|default, band: [3, 12], partner_cp: X}}  (rules: harness/task_derive.py)
+    held_out: [iql_2p_510]        # optional: agents of unseen groups for GIS / Inter-CP
+    held_out_seen: [iql_2p_111]   # optional: agents of the learner's / partners' groups (Intra-CP), reported apart
     evaluation: {eval_every: 25, games: 5000, zero_shot: {enabled: true}, few_shot: {enabled: true, updates: 50}}
     protocol: {partner_experience: true, partner_exploration: true}   # optional; defaults = the paper's code
     seeds: {train: [10, 11, 12, 13, 14], eval: 9917}   # run r uses train[r]
@@ -117,8 +118,8 @@ BUDGET_NAMES = tuple(DEFAULT_BUDGETS)
 #: Budget keys that default to the ``evaluation`` section: budget key -> (evaluation path)
 EVAL_LINKED = {"eval_every": ("eval_every",), "eval_games": ("games",), "few_shot_updates": ("few_shot", "updates")}
 TOP_ORDER = (
-    "id version description players scoring encoding learner partners held_out evaluation protocol seeds budgets "
-    "derived_from"
+    "id version description players scoring encoding learner partners held_out held_out_seen evaluation protocol seeds "
+    "budgets derived_from"
 ).split()
 ROOT = "<root>"
 
@@ -224,6 +225,7 @@ class TaskSpec:
     budgets: Mapping[str, Budget]
     derived_from: Mapping[str, Any] | None = None
     protocol: Protocol = field(default_factory=Protocol)
+    held_out_seen: tuple[str, ...] = ()
     path: Path | None = field(default=None, compare=False)
     source_sha256: str | None = field(default=None, compare=False)
 
@@ -256,6 +258,7 @@ class TaskSpec:
             "learner": learner,
             "partners": list(self.partners),
             "held_out": list(self.held_out),
+            "held_out_seen": list(self.held_out_seen),
             "evaluation": {
                 "eval_every": self.evaluation.eval_every,
                 "games": self.evaluation.games,
@@ -593,16 +596,22 @@ class _Checker:
             self.agent((key, i), item)
         return [v if isinstance(v, str) else None for v in value]
 
-    def cross_checks(self, learner_id: str | None, partners: list[str], held_out: list[str], explicit: bool) -> None:
-        if learner_id is not None:
-            if explicit and learner_id in partners:
-                self.error(("partners", partners.index(learner_id)), f"{learner_id!r} is the learner")
-            if learner_id in held_out:
-                self.error(("held_out", held_out.index(learner_id)), f"{learner_id!r} is the learner")
-        if explicit:
-            for i, agent in enumerate(held_out):
-                if agent is not None and agent in partners and held_out.index(agent) == i:
-                    self.error(("held_out", i), f"{agent!r} is also a partner (partners[{partners.index(agent)}])")
+    def cross_checks(
+        self, learner_id: str | None, partners: list[str], held_out: list[str], held_out_seen: list[str], explicit: bool
+    ) -> None:
+        """The learner may be its own partner (a frozen copy of it: the no-op task), never a held-out agent; no
+        agent is both a partner and held out, or in both held-out lists."""
+        for key, ids in (("held_out", held_out), ("held_out_seen", held_out_seen)):
+            if learner_id is not None and learner_id in ids:
+                self.error((key, ids.index(learner_id)), f"{learner_id!r} is the learner")
+            for i, agent in enumerate(ids):
+                if agent is None or ids.index(agent) != i:
+                    continue
+                if explicit and agent in partners:
+                    self.error((key, i), f"{agent!r} is also a partner (partners[{partners.index(agent)}])")
+        for i, agent in enumerate(held_out_seen):
+            if agent is not None and agent in held_out:
+                self.error(("held_out_seen", i), f"{agent!r} is also in held_out")
 
     def derive(self, block: dict, learner_id: str | None, held_out: list[str]) -> tuple[list[str], dict] | None:
         """(partners, derived_from record) from a ``{derive: {...}}`` block, or None after recording errors."""
@@ -634,15 +643,18 @@ class _Checker:
             self.error(where + ("cp",), f"the CP matrix has no row for the learner {learner_id!r}")
             return None
         count, difficulty = spec.get("count"), spec.get("difficulty")
-        weight = spec.get("diversity_weight", task_derive.DEFAULT_DIVERSITY_WEIGHT)
+        band = tuple(spec.get("band", task_derive.DEFAULT_BAND))
+        partner_cp = spec.get("partner_cp")
         if bad or not _is_int(count) or count < 1 or difficulty not in task_derive.DIFFICULTIES:
             return None
-        if isinstance(weight, bool) or not isinstance(weight, int | float) or not 0 <= weight <= 1:
+        if len(band) != 2 or not band[0] < band[1]:
+            self.error(where + ("band",), f"needs lo < hi, got {list(band)}")
             return None
         try:
             partners = task_derive.derive_partners(
-                M, ids, learner_id, difficulty, count, exclude, groups, taken=held_out, diversity_weight=float(weight)
-            )
+                M, ids, learner_id, difficulty, count, exclude, groups, taken=held_out, band=band,
+                partner_cp=None if partner_cp is None else float(partner_cp),
+            )  # fmt: skip
         except task_derive.DeriveError as exc:
             self.error(where + ("count",) if "requested" in str(exc) else where, str(exc))
             return None
@@ -656,10 +668,13 @@ class _Checker:
             "learner": learner_id,
             "exclude": exclude,
             "cp": cp_value,
-            "diversity_weight": float(weight),
+            "band": [float(b) for b in band],
             "rule": RULES[difficulty],
             "mean_cp": round(task_derive.mean_cp(M, ids, learner_id, partners), 4),
+            "partner_pair_cp": round(task_derive.pair_cp(M, ids, partners), 4),
         }
+        if partner_cp is not None:
+            record["partner_cp"] = float(partner_cp)
         if groups_value is not None:
             record["groups"] = groups_value
         return partners, record
@@ -744,10 +759,13 @@ class _Checker:
 
 
 RULES = {
-    "easy": "easy: the count candidates with the highest S[l,c], S=(M+M.T)/2, ties by id (harness/task_derive.py)",
+    "easy": (
+        "easy: candidates with lo <= S[l,c] < hi, S=(M+M.T)/2; of the sets whose mean S[l,c] is within 1 of the "
+        "candidates' median, the one with the highest mean S[p,q] between partners (harness/task_derive.py)"
+    ),
     "hard": (
-        "hard: greedy, first min S[l,c], then min (1-w)*S[l,c] + w*max_{q chosen} S[c,q], S=(M+M.T)/2, "
-        "ties by id (harness/task_derive.py)"
+        "hard: candidates with lo <= S[l,c] < hi, S=(M+M.T)/2; of the sets whose mean S[l,c] is within 1 of the "
+        "candidates' median, the one with the lowest mean S[p,q] between partners (harness/task_derive.py)"
     ),
 }
 
@@ -778,14 +796,16 @@ def _analyse(
     if isinstance(raw_learner, dict) and isinstance(raw_learner.get("id"), str):
         learner_id = raw_learner["id"]
     held_out = check.id_list("held_out")
+    held_out_seen = check.id_list("held_out_seen")
     record = data.get("derived_from")
     if isinstance(data.get("partners"), dict):
-        derived = check.derive(data["partners"], learner_id, [a for a in held_out if a is not None])
+        taken = [a for a in held_out + held_out_seen if a is not None]
+        derived = check.derive(data["partners"], learner_id, taken)
         partners, record = derived if derived is not None else ([], None)
-        check.cross_checks(learner_id, partners, held_out, explicit=False)
+        check.cross_checks(learner_id, partners, held_out, held_out_seen, explicit=False)
     else:
         partners = check.id_list("partners")
-        check.cross_checks(learner_id, partners, held_out, explicit=True)
+        check.cross_checks(learner_id, partners, held_out, held_out_seen, explicit=True)
     spec = None
     broken = {p[0] if p else ROOT for p, _ in errors}  # sections with schema errors are not checked further
     evaluation = check.evaluation() if "evaluation" not in broken else None
@@ -804,6 +824,7 @@ def _analyse(
                 learner=learner,
                 partners=tuple(partners),
                 held_out=tuple(held_out),
+                held_out_seen=tuple(held_out_seen),
                 evaluation=evaluation,
                 seeds=seeds,
                 budgets=MappingProxyType(budgets),

@@ -23,9 +23,12 @@ def register(subparsers) -> None:
     make = sub.add_parser(
         "make",
         help="derive easy/hard partners from a CP matrix and write a task YAML",
-        description="Derive partners from a cross-play matrix: 'easy' = the K candidates with the highest "
-        "symmetrised CP with the learner; 'hard' = greedy, far from the learner and from each other "
-        "(see lh_bench.harness.task_derive). Writes a valid task spec to stdout or --out.",
+        description="Derive partners from a cross-play matrix by the paper's definitions: every partner starts "
+        "the learner at a moderate CP (--band, default 3-12); 'easy' partners are compatible with each other, "
+        "'hard' ones are not (highest / lowest mean CP between partners, the learner's mean CP with them held "
+        "near the candidates' median). Held-out agents come from groups that are neither the learner's nor a "
+        "partner's; --held-out-seen picks agents of those groups apart (the learner's Intra-CP). Rules: "
+        "lh_bench.harness.task_derive. Writes a valid task spec to stdout or --out.",
     )
     make.add_argument("--difficulty", required=True, choices=("easy", "hard"))
     make.add_argument("--partners", required=True, type=int, metavar="K", help="number of partners (tasks)")
@@ -46,11 +49,25 @@ def register(subparsers) -> None:
         metavar="TOKENS",
         help="comma-separated method parts, e.g. 'sad,aux': leave out every agent whose method has one (= has:TOKEN)",
     )
-    make.add_argument("--held-out", type=int, default=0, metavar="K2", help="also choose K2 held-out agents")
+    make.add_argument(
+        "--held-out", type=int, default=0, metavar="K2", help="also choose K2 held-out agents of unseen groups"
+    )
+    make.add_argument(
+        "--held-out-seen",
+        type=int,
+        default=0,
+        metavar="K3",
+        help="also choose K3 agents of the learner's and the partners' groups (reported apart; Intra-CP)",
+    )
     make.add_argument(
         "--not-held-out", nargs="+", default=[], metavar="ID", help="agent ids never to pick as held-out agents"
     )
-    make.add_argument("--diversity-weight", type=float, default=None, metavar="W", help="hard rule weight in [0, 1]")
+    make.add_argument(
+        "--band", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="partners' CP with the learner (3 12)"
+    )
+    make.add_argument(
+        "--partner-cp", type=float, default=None, metavar="X", help="aim the mean CP between partners at X instead"
+    )
     make.add_argument("--id", dest="task_id", metavar="ID", help="task id (default DIFFICULTY-K)")
     make.add_argument("--encoding", default="sad", choices=("hle", "sad", "sad_greedy"), help="learner encoding")
     make.add_argument("--out", metavar="FILE", help="write here instead of stdout")
@@ -77,10 +94,14 @@ def _command_line(args: argparse.Namespace) -> str:
         parts += ["--exclude-method-with", args.exclude_method_with]
     if args.held_out:
         parts += ["--held-out", str(args.held_out)]
+    if args.held_out_seen:
+        parts += ["--held-out-seen", str(args.held_out_seen)]
     if args.not_held_out:
         parts += ["--not-held-out", *args.not_held_out]
-    if args.diversity_weight is not None:
-        parts += ["--diversity-weight", repr(args.diversity_weight)]
+    if args.band is not None:
+        parts += ["--band", *(f"{b:g}" for b in args.band)]
+    if args.partner_cp is not None:
+        parts += ["--partner-cp", f"{args.partner_cp:g}"]
     if args.task_id:
         parts += ["--id", args.task_id]
     return shlex.join(parts)
@@ -112,32 +133,35 @@ def make_spec_text(args: argparse.Namespace) -> str:
 
     if args.partners < 1:
         raise LhBenchError(f"--partners must be >= 1, got {args.partners}", 2)
-    if args.held_out < 0:
-        raise LhBenchError(f"--held-out must be >= 0, got {args.held_out}", 2)
-    weight = task_derive.DEFAULT_DIVERSITY_WEIGHT if args.diversity_weight is None else args.diversity_weight
-    if not 0.0 <= weight <= 1.0:
-        raise LhBenchError(f"--diversity-weight must be in [0, 1], got {weight}", 2)
+    if args.held_out < 0 or args.held_out_seen < 0:
+        raise LhBenchError("--held-out and --held-out-seen must be >= 0", 2)
+    band = tuple(args.band) if args.band is not None else task_derive.DEFAULT_BAND
+    if not 0 <= band[0] < band[1]:
+        raise LhBenchError(f"--band needs 0 <= LO < HI, got {band[0]:g} {band[1]:g}", 2)
     pool = task_spec.pool_info() if not (args.cp and args.groups) else task_spec.PoolInfo()
     M, ids, groups, cp_sha = _matrix_and_groups(args, pool)
     tokens = [t.strip() for t in args.exclude_method_with.split(",") if t.strip()]
     exclude = list(args.exclude) + [f"has:{t.upper()}" for t in tokens]
     try:
         partners = task_derive.derive_partners(
-            M, ids, args.learner, args.difficulty, args.partners, exclude, groups, diversity_weight=weight
-        )
-        held_out = (
+            M, ids, args.learner, args.difficulty, args.partners, exclude, groups, band=band,
+            partner_cp=args.partner_cp,
+        )  # fmt: skip
+        held_out, held_out_seen = (
             task_derive.derive_held_out(
-                M, ids, args.learner, args.held_out, taken=[*partners, *args.not_held_out], groups=groups
+                M, ids, args.learner, k, partners=partners, taken=args.not_held_out, groups=groups, seen=seen
             )
-            if args.held_out
+            if k
             else []
+            for k, seen in ((args.held_out, False), (args.held_out_seen, True))
         )
     except task_derive.DeriveError as exc:
         raise LhBenchError(str(exc), 2) from None
     S = task_derive.symmetrise(M)
     li = ids.index(args.learner)
-    cp_of = {a: float(S[li, ids.index(a)]) for a in partners + held_out}
+    cp_of = {a: float(S[li, ids.index(a)]) for a in partners + held_out + held_out_seen}
     mean = task_derive.mean_cp(M, ids, args.learner, partners)
+    pair = task_derive.pair_cp(M, ids, partners)
 
     derived = {
         "tool": "lh-bench tasks make",
@@ -146,17 +170,24 @@ def make_spec_text(args: argparse.Namespace) -> str:
         "learner": args.learner,
         "exclude": exclude,
         "cp": args.cp or "default",
-        "diversity_weight": weight,
+        "band": [float(b) for b in band],
         "rule": task_spec.RULES[args.difficulty],
         "mean_cp": round(mean, 4),
+        "partner_pair_cp": round(pair, 4),
     }
+    if args.partner_cp is not None:
+        derived["partner_cp"] = args.partner_cp
     if cp_sha:
         derived["cp_sha256"] = cp_sha
     if args.groups:
         derived["groups"] = args.groups
-    if args.held_out:
+    if args.held_out or args.held_out_seen:
         derived["held_out_count"] = args.held_out
-        derived["held_out_rule"] = "per group, alternately lowest/highest CP with the learner; groups round-robin"
+        derived["held_out_seen_count"] = args.held_out_seen
+        derived["held_out_rule"] = (
+            "held_out: groups of neither the learner nor a partner; held_out_seen: their groups; per group, "
+            "alternately lowest/highest CP with the learner; groups round-robin"
+        )
     doc = {
         "id": args.task_id or f"{args.difficulty}-{args.partners}",
         "version": 1,
@@ -167,7 +198,9 @@ def make_spec_text(args: argparse.Namespace) -> str:
         "learner": args.learner,
         "partners": partners,
         "held_out": held_out,
+        "held_out_seen": held_out_seen,
         "evaluation": task_spec.DEFAULT_EVALUATION,
+        "protocol": task_spec.DEFAULT_PROTOCOL,
         "seeds": task_spec.DEFAULT_SEEDS,
         "budgets": None,  # filled below with the resolved presets
         "derived_from": derived,
@@ -180,13 +213,15 @@ def make_spec_text(args: argparse.Namespace) -> str:
     }
 
     lines = [f"# Generated by: {_command_line(args)}", f"# {task_spec.RULES[args.difficulty]}"]
-    if args.difficulty == "hard":
-        lines.append(f"# w = {weight}")
+    lines.append(f"# band {band[0]:g}-{band[1]:g}")
     lines.append("# task  partner                 CP with learner (symmetrised)")
     lines += [f"#  {i + 1:>3}  {p:<24}{cp_of[p]:8.3f}" for i, p in enumerate(partners)]
     lines.append(f"# mean {'':<24}{mean:8.3f}")
+    lines.append(f"# mean CP between partners: {pair:.3f}")
     if held_out:
         lines.append("# held out: " + ", ".join(f"{a} ({cp_of[a]:.2f})" for a in held_out))
+    if held_out_seen:
+        lines.append("# held out, seen groups: " + ", ".join(f"{a} ({cp_of[a]:.2f})" for a in held_out_seen))
     text = "\n".join(lines) + "\n" + yaml.safe_dump(doc, sort_keys=False, default_flow_style=False, width=110)
 
     known = pool.ids if pool.ids is not None else frozenset(ids)

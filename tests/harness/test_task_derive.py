@@ -19,10 +19,13 @@ from lh_bench.harness.pool.cp_io import (
     task_roles,
 )
 from lh_bench.harness.task_derive import (
+    LEARNER_CP_TOLERANCE,
     DeriveError,
+    _local_search,
     derive_held_out,
     derive_partners,
     mean_cp,
+    pair_cp,
     resolve_exclusions,
     symmetrise,
 )
@@ -34,38 +37,43 @@ PAPER_HARD = ["vdn_op_2p_7771", "vdn_2p_726", "vdn_2p_7140", "iql_op_2p_600", "v
 
 
 def hand_matrix() -> tuple[np.ndarray, list[str]]:
-    """Learner L and a, b, c, d. Symmetrised CP with L: a 1, b 2, c 3, d 10; a~b 20, c~d 4, b~d 6, others 0.
+    """Learner L and a, b, c, d, e. Symmetrised CP with L: a 1, b 4, c 5, d 7, e 11 (a is outside the 3-12
+    band); between the others: b~c 20, d~e 18, b~d 2, b~e 3, c~d 4, c~e 1, a~* 0.
 
-    The rows of L and the columns disagree on purpose, so only the symmetrised CP makes ``a`` the farthest.
+    The rows of L and the columns disagree on purpose, so only the symmetrised CP places the agents.
     """
-    ids = ["L", "a", "b", "c", "d"]
-    S = np.zeros((5, 5))
-    for (i, j), v in {("a", "b"): 20, ("c", "d"): 4, ("b", "d"): 6, ("L", "d"): 10}.items():
-        S[ids.index(i), ids.index(j)] = S[ids.index(j), ids.index(i)] = v
-    M = S.copy()
-    for agent, (row, col) in {"a": (1.5, 0.5), "b": (0.0, 4.0), "c": (6.0, 0.0)}.items():
-        M[0, ids.index(agent)], M[ids.index(agent), 0] = row, col
+    ids = ["L", "a", "b", "c", "d", "e"]
+    pairs = {("L", "a"): 1, ("L", "b"): 4, ("L", "c"): 5, ("L", "d"): 7, ("L", "e"): 11, ("b", "c"): 20,
+             ("d", "e"): 18, ("b", "d"): 2, ("b", "e"): 3, ("c", "d"): 4, ("c", "e"): 1}  # fmt: skip
+    M = np.zeros((6, 6))
+    for (i, j), v in pairs.items():
+        M[ids.index(i), ids.index(j)] = v + 1.0
+        M[ids.index(j), ids.index(i)] = v - 1.0
     np.fill_diagonal(M, 24.0)
     return M, ids
 
 
-def test_hand_checked_hard_easy():
+def test_hand_checked_easy_and_hard():
     M, ids = hand_matrix()
-    # hard, w = 0.5: a (1); then c: .5*3 + .5*0 = 1.5 beats d: .5*10 + .5*0 = 5 and b: .5*2 + .5*20 = 11;
-    # then d: .5*10 + .5*max(0, 4) = 7 beats b: .5*2 + .5*max(20, 0) = 11
-    assert derive_partners(M, ids, "L", "hard", 3) == ["a", "c", "d"]
-    assert derive_partners(M, ids, "L", "hard", 3, diversity_weight=0.0) == ["a", "b", "c"]  # plain lowest CP
-    assert derive_partners(M, ids, "L", "easy", 2) == ["d", "c"]
-    assert derive_partners(M, ids, "L", "hard", 2, exclude=["a"]) == ["b", "c"]
-    assert mean_cp(M, ids, "L", ["a", "c", "d"]) == pytest.approx((1 + 3 + 10) / 3)
+    # candidates b, c, d, e (a is outside the band); median CP with L 6, sets within 1 of it:
+    # {b, d} 5.5, {b, e} 7.5 is 1.5 off, {c, d} 6.0, {c, e} 8.0 (2 off), {b, c} 4.5 (1.5 off), {d, e} 9 (3 off)
+    # -> easy: the most compatible of {b, d} (2) and {c, d} (4) is {c, d}; hard: {b, d}
+    assert derive_partners(M, ids, "L", "easy", 2) == ["d", "c"]  # task order: highest CP with L first
+    assert derive_partners(M, ids, "L", "hard", 2) == ["d", "b"]
+    assert derive_partners(M, ids, "L", "easy", 2, partner_cp=3.5) == ["d", "c"]  # {c, d} (4) is closest
+    assert derive_partners(M, ids, "L", "easy", 2, partner_cp=1.0) == ["d", "b"]  # {b, d} (2)
+    assert mean_cp(M, ids, "L", ["d", "c"]) == pytest.approx(6.0)
+    assert pair_cp(M, ids, ["b", "c", "d"]) == pytest.approx((20 + 2 + 4) / 3)
 
 
-def test_symmetrised_not_one_sided():
+def test_the_band_and_exclusions_choose_the_candidates():
     M, ids = hand_matrix()
-    assert np.allclose(symmetrise(M), symmetrise(M).T)
-    # row-only CP would start with b (0), column-only with c (0); symmetrised it is a (1)
-    assert derive_partners(M, ids, "L", "hard", 1) == ["a"]
-    assert derive_partners(M.T, ids, "L", "hard", 1) == ["a"]
+    assert "a" not in derive_partners(M, ids, "L", "hard", 4)
+    assert set(derive_partners(M, ids, "L", "hard", 4)) == {"b", "c", "d", "e"}
+    assert "a" in derive_partners(M, ids, "L", "hard", 5, band=(0, 12))
+    assert "d" not in derive_partners(M, ids, "L", "easy", 2, exclude=["d"])
+    with pytest.raises(DeriveError, match="only 4 candidates have CP 3-12 with the learner"):
+        derive_partners(M, ids, "L", "hard", 5)
 
 
 def test_ties_broken_by_id_and_input_order_irrelevant():
@@ -74,7 +82,7 @@ def test_ties_broken_by_id_and_input_order_irrelevant():
     for difficulty in ("easy", "hard"):
         assert derive_partners(M, ids, "L", difficulty, 3) == ["amy", "bob", "cat"]
     rng = np.random.default_rng(3)
-    R = rng.uniform(0, 20, size=(9, 9))
+    R = rng.uniform(3, 12, size=(9, 9))
     names = [f"agent{i}" for i in range(9)]
     perm = rng.permutation(9)
     for difficulty in ("easy", "hard"):
@@ -84,15 +92,37 @@ def test_ties_broken_by_id_and_input_order_irrelevant():
         assert derive_partners(R, names, "agent4", difficulty, 4) == expected  # deterministic
 
 
-def test_easy_is_the_best_subset_and_hard_w0_the_worst():
-    rng = np.random.default_rng(11)
-    R = rng.uniform(0, 25, size=(8, 8))
-    names = [f"p{i}" for i in range(8)]
-    S = (R + R.T) / 2
-    others = [n for n in names if n != "p0"]
-    means = {c: np.mean([S[0, names.index(a)] for a in c]) for c in combinations(others, 3)}
-    assert set(derive_partners(R, names, "p0", "easy", 3)) == set(max(means, key=means.get))
-    assert set(derive_partners(R, names, "p0", "hard", 3, diversity_weight=0.0)) == set(min(means, key=means.get))
+def _objective(S, li, difficulty):
+    target = np.median(S[li, 1:])
+    sign = 1.0 if difficulty == "easy" else -1.0
+
+    def f(pair_mean, learner_mean):
+        return sign * pair_mean - 100.0 * np.maximum(0.0, np.abs(learner_mean - target) - LEARNER_CP_TOLERANCE)
+
+    return f
+
+
+def test_the_search_finds_the_best_and_the_worst_sets():
+    """On random matrices the local search agrees with trying every set."""
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        R = rng.uniform(0, 25, size=(13, 13))
+        R[0, 1:] = R[1:, 0] = rng.uniform(3, 12, size=12)
+        names = [f"p{i:02d}" for i in range(13)]
+        S = (R + R.T) / 2
+        target = np.median(S[0, 1:])
+        best = {}
+        for combo in combinations(range(1, 13), 4):
+            if abs(S[0, list(combo)].mean() - target) > 1.0:
+                continue
+            pp = np.mean([S[a, b] for a, b in combinations(combo, 2)])
+            best["easy"] = max(best.get("easy", (-1, None)), (pp, combo))
+            best["hard"] = min(best.get("hard", (99, None)), (pp, combo))
+        for difficulty, (pp, combo) in best.items():
+            assert set(derive_partners(R, names, "p00", difficulty, 4)) == {names[i] for i in combo}, (seed, difficulty)
+            local = _local_search(S, list(range(1, 13)), 0, 4, _objective(S, 0, difficulty))
+            got = np.mean([S[a, b] for a, b in combinations(local, 2)])
+            assert abs(got - pp) <= 0.05 * pp, (seed, difficulty, got, pp)  # the local search nearly as good
 
 
 def test_exclusion_rules():
@@ -114,28 +144,30 @@ def test_derive_errors():
     M, ids = hand_matrix()
     with pytest.raises(DeriveError, match="unknown difficulty 'medium'"):
         derive_partners(M, ids, "L", "medium", 2)
-    with pytest.raises(DeriveError, match="5 partners requested but only 4 candidates remain"):
-        derive_partners(M, ids, "L", "hard", 5)
-    with pytest.raises(DeriveError, match="3 partners requested but only 2 candidates remain"):
-        derive_partners(M, ids, "L", "easy", 3, exclude=["a"], taken=["b"])
+    with pytest.raises(DeriveError, match="3 partners requested but only 2 candidates"):
+        derive_partners(M, ids, "L", "easy", 3, exclude=["b"], taken=["c"])
     with pytest.raises(DeriveError, match="not in the CP matrix"):
         derive_partners(M, ids, "nobody", "easy", 1)
     with pytest.raises(DeriveError, match="square"):
         derive_partners(M[:, :4], ids, "L", "easy", 1)
+    with pytest.raises(DeriveError, match="lo < hi"):
+        derive_partners(M, ids, "L", "easy", 1, band=(5, 5))
     bad = M.copy()
     bad[1, 2] = np.nan
     with pytest.raises(DeriveError, match="non-finite"):
         derive_partners(bad, ids, "L", "easy", 1)
 
 
-def test_held_out_spreads_over_groups():
+def test_held_out_agents_come_from_unseen_groups_and_seen_ones_apart():
     M, ids = hand_matrix()
-    groups = {"a": "X", "b": "X", "c": "Y", "d": "Y"}
-    # X sorted by CP with L: a (1), b (2) -> a, b; Y: c (3), d (10) -> c, d; round-robin X, Y
-    assert derive_held_out(M, ids, "L", 4, groups=groups) == ["a", "c", "b", "d"]
-    assert derive_held_out(M, ids, "L", 2, taken=["a"], groups=groups) == ["b", "c"]
-    # one group: lowest, highest, then the middle
-    assert derive_held_out(M, ids, "L", 3, taken=["b"]) == ["a", "d", "c"]
+    groups = {"L": "G0", "a": "X", "b": "X", "c": "Y", "d": "Y", "e": "G0"}
+    # partner d: seen groups G0 (the learner's) and Y; unseen X holds a (1), b (4)
+    assert derive_held_out(M, ids, "L", 2, partners=["d"], groups=groups) == ["a", "b"]
+    assert derive_held_out(M, ids, "L", 2, partners=["d"], groups=groups, seen=True) == ["e", "c"]  # G0, then Y
+    with pytest.raises(DeriveError, match="3 held-out agents of unseen groups requested but only 2 remain"):
+        derive_held_out(M, ids, "L", 3, partners=["d"], groups=groups)
+    # without groups every agent is its own group: all but learner and partners, alternating low/high CP
+    assert derive_held_out(M, ids, "L", 4, partners=["d"]) == ["a", "b", "c", "e"]
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -166,26 +198,26 @@ def test_paper_roles_recovered(paper):
     assert roles["learner(easy+hard)"] == [LEARNER]
 
 
-def test_paper_matrix_hard_is_farther_than_easy(paper):
+def test_tasks_derived_from_the_paper_matrix(paper):
+    """The paper's learner and matrix, SAD and AUX agents excluded as the paper did. Its hand-picked tasks: easy
+    learner-partner CP 6.84, between partners 13.03; hard 6.03 and 5.59 (both within the 3-12 band)."""
     M, ids, groups, roles, _, _ = paper
-    exclude = ["has:SAD", "has:AUX"]  # as the paper did for partners
+    exclude = ["has:SAD", "has:AUX"]
     hard = derive_partners(M, ids, LEARNER, "hard", 5, exclude, groups)
     easy = derive_partners(M, ids, LEARNER, "easy", 5, exclude, groups)
-    for agent in hard + easy:
-        assert "sad" not in agent and "aux" not in agent and agent != LEARNER
-    hard_cp, easy_cp = mean_cp(M, ids, LEARNER, hard), mean_cp(M, ids, LEARNER, easy)
-    assert hard_cp < easy_cp
-    # hard starts with the candidate farthest from the learner
     S = symmetrise(M)
     li = ids.index(LEARNER)
-    cands = [a for a in ids if a != LEARNER and "sad" not in a and "aux" not in a]
-    assert hard[0] == min(cands, key=lambda a: S[li, ids.index(a)])
-    # the paper's own lists are candidates too: the easy rule cannot be farther than them, nor hard closer
-    assert set(roles["easy"]) <= set(cands) and set(roles["hard"]) <= set(cands)
-    assert easy_cp >= mean_cp(M, ids, LEARNER, roles["easy"])
-    assert hard_cp <= mean_cp(M, ids, LEARNER, roles["hard"])
-    overlap = {"easy": sorted(set(easy) & set(roles["easy"])), "hard": sorted(set(hard) & set(roles["hard"]))}
-    print(f"derived hard {hard} mean {hard_cp:.2f}; easy {easy} mean {easy_cp:.2f}; overlap with paper {overlap}")
+    for agent in hard + easy:
+        assert "sad" not in agent and "aux" not in agent and 3 <= S[li, ids.index(agent)] < 12
+    assert pair_cp(M, ids, roles["easy"]) == pytest.approx(13.03, abs=0.01)
+    assert pair_cp(M, ids, roles["hard"]) == pytest.approx(5.59, abs=0.01)
+    # the derived hard task is as incompatible as the paper's, the derived easy one more compatible than its
+    assert pair_cp(M, ids, hard) == pytest.approx(5.74, abs=0.01)
+    assert pair_cp(M, ids, easy) == pytest.approx(20.95, abs=0.01)
+    assert (round(mean_cp(M, ids, LEARNER, hard), 2), round(mean_cp(M, ids, LEARNER, easy), 2)) == (7.47, 9.13)
+    # aiming the easy rule at the paper's 13.03 gives a set that close
+    near = derive_partners(M, ids, LEARNER, "easy", 5, exclude, groups, partner_cp=13.03)
+    assert abs(pair_cp(M, ids, near) - 13.03) < 0.1
 
 
 def test_cli_make_writes_a_valid_spec(paper, tmp_path, capsys, monkeypatch):
@@ -200,7 +232,8 @@ def test_cli_make_writes_a_valid_spec(paper, tmp_path, capsys, monkeypatch):
     spec = task_spec.load_task(out, known_agents=set(ids))
     assert list(spec.partners) == derive_partners(M, ids, LEARNER, "hard", 5, ["has:SAD", "has:AUX"], groups)
     assert spec.learner.id == LEARNER and spec.derived_from["difficulty"] == "hard"
-    assert len(spec.held_out) == 10 and len({groups[a] for a in spec.held_out}) == 10  # one per method
+    partner_groups = {groups[a] for a in spec.partners} | {groups[LEARNER]}
+    assert len(spec.held_out) == 10 and not {groups[a] for a in spec.held_out} & partner_groups  # unseen groups
     assert not set(spec.held_out) & (set(spec.partners) | {LEARNER})
     capsys.readouterr()
     assert main(["validate", str(out)]) == 0
@@ -214,7 +247,10 @@ def test_cli_make_errors_are_one_line(paper, tmp_path, capsys):
     base = ["tasks", "make", "--difficulty", "easy", "--cp", str(cp)]
     cases = [
         (["--partners", "3", "--exclude", "SAD"], "unknown agent or group 'SAD' (no agent groups were given)"),
-        (["--partners", "300"], "300 partners requested but only 99 candidates remain after exclusions"),
+        (
+            ["--partners", "300"],
+            "300 partners requested but only 71 candidates have CP 3-12 with the learner after exclusions",
+        ),
         (["--partners", "3", "--learner", "nobody"], "the learner 'nobody' is not in the CP matrix"),
         (["--partners", "0"], "--partners must be >= 1, got 0"),
     ]
@@ -223,5 +259,4 @@ def test_cli_make_errors_are_one_line(paper, tmp_path, capsys):
         err = capsys.readouterr().err
         assert err.strip() == f"lh-bench: error: {message}" and "Traceback" not in err
     # group names work once the agent table is given: SAD is exactly the 10 SAD agents
-    assert main(base + ["--partners", "89", "--groups", str(agents), "--exclude", "SAD"]) == 0
-    assert main(base + ["--partners", "90", "--groups", str(agents), "--exclude", "SAD"]) == 2
+    assert main(base + ["--partners", "3", "--groups", str(agents), "--exclude", "SAD"]) == 0
