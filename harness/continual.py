@@ -295,6 +295,7 @@ class ContinualHarness:
         if self.held_out_seen_ids:
             state.held_out_seen["before"] = self._eval_row(clone, self.held_out_seen_ids, ctx)
         state.sp["before"] = state.before["mean"][-1]  # the initial learner with its frozen copy
+        state.partner_sp = [self._partner_self_play(pid, ctx) for pid in self.partner_ids]
         self._checkpoint(state, "before", initial_sd)
 
     def _train(self, state: SeedState) -> None:
@@ -461,6 +462,14 @@ class ContinualHarness:
             learner, partner, self.budget.eval_games, self.spec.seeds.eval, self.game,
             names=(self.name, pid), timeout=(self.timeout, self._limit(pid)), where=ctx,
         )  # fmt: skip
+
+    def _partner_self_play(self, pid: str, ctx: str) -> float:
+        """The partner's score with a second instance of itself (the ``SP_t`` of the adaptation metric)."""
+        limit = self._limit(pid)
+        return evaluate_pair(
+            self._agent(pid), self.make_partner(pid), self.budget.eval_games, self.spec.seeds.eval, self.game,
+            names=(pid, pid), timeout=(limit, limit), where=f"{ctx}, self-play of partner {pid}",
+        )["mean"]  # fmt: skip
 
     def _limit(self, agent_id: str) -> float | None:
         """The per-call timeout applies to the learner's code: the learner and its copies, not pool partners."""

@@ -39,6 +39,10 @@ Learner cross-play summaries (the pool-level versions live in :mod:`lh_bench.har
 of the learner with a copy of itself, Inter-CP its mean over the held-out agents, Intra-CP its mean over the
 agents of its own group.
 
+**Adaptation** (:func:`adaptation`): per task, the share of the gap between the initial learner's score with the
+partner and the partner's own self-play that the task's training closed; **SP retention** (:func:`sp_retention`):
+the learner's self-play after over before.
+
 Across seeds: :func:`bootstrap_ci` (percentile bootstrap of the mean over seeds, seeded) and
 :func:`across_seeds` (mean and 95% CI per entry of float[S, ...]).
 """
@@ -218,6 +222,27 @@ def learner_intra_cp(scores, same_group, scale: float = 1.0) -> float:
     if s.shape != g.shape:
         raise ValueError(f"scores and same_group must have the same length, got {s.shape} and {g.shape}")
     return float(_scale(s[g].mean(), scale)) if g.any() else float("nan")
+
+
+# ------------------------------------------------------------------------------------------------ adaptation
+def adaptation(end_of_task, before, partner_sp) -> np.ndarray:
+    """float64[T]: per task t, the share of the gap to the partner's self-play that training with it closed,
+    ``(end_of_task[t] - before[t]) / (partner_sp[t] - before[t])``: ``end_of_task`` float[T] the learner's score
+    with partner t at the end of task t, ``before`` float[T] the initial learner's score with it, ``partner_sp``
+    float[T] the partner's score with a copy of itself. NaN where the gap ``partner_sp - before`` is below 0.5
+    points (nothing to close)."""
+    e, b, sp = (np.asarray(x, dtype=np.float64).reshape(-1) for x in (end_of_task, before, partner_sp))
+    if not (e.shape == b.shape == sp.shape):
+        raise ValueError(f"end_of_task, before and partner_sp must have one score per task, got {e.shape}, "
+                         f"{b.shape}, {sp.shape}")  # fmt: skip
+    gap = sp - b
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(gap >= 0.5, (e - b) / np.where(gap >= 0.5, gap, 1.0), np.nan)
+
+
+def sp_retention(before: float, after: float) -> float:
+    """The learner's self-play after continual training over its self-play before (NaN if before is 0)."""
+    return float(after) / float(before) if before else float("nan")
 
 
 # ------------------------------------------------------------------------------------------------ across seeds

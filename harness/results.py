@@ -39,8 +39,9 @@ class SeedState:
     lists (one entry per evaluation agent: the partners, then the initial self); ``before``: the initial
     learner's row; ``held_out`` / ``held_out_seen``: ``{"before": row or None, "end_of_task": [{"task", **row}]}``
     (agents of unseen groups / of the learner's and the partners' groups); ``sp``: the
-    learner's self-play ``{"before", "after"}`` in points; ``train``: one dict per epoch (task, epoch, score, the
-    learner's diagnostics).
+    learner's self-play ``{"before", "after"}`` in points; ``partner_sp``: each partner's score with a copy of
+    itself (points, measured before training); ``train``: one dict per epoch (task, epoch, score, the learner's
+    diagnostics).
     """
 
     seed: int
@@ -55,6 +56,7 @@ class SeedState:
     held_out: dict = field(default_factory=lambda: {"before": None, "end_of_task": []})
     held_out_seen: dict = field(default_factory=lambda: {"before": None, "end_of_task": []})
     sp: dict = field(default_factory=lambda: {"before": None, "after": None})
+    partner_sp: list | None = None
     train: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
@@ -131,6 +133,7 @@ def seed_results(ctx: ResultsContext, st: SeedState) -> dict:
     out["gis"] = gis(ctx.held_out, st.held_out)
     out["gis_seen"] = gis(ctx.held_out_seen, st.held_out_seen)
     out["learner_cp"] = learner_cp(ctx, st)
+    out["adaptation"] = adaptation(ctx, st)
     out["final"] = final_values(out)
     return out
 
@@ -191,6 +194,25 @@ def learner_cp(ctx: ResultsContext, st: SeedState) -> dict:
     return json_safe(out)
 
 
+def adaptation(ctx: ResultsContext, st: SeedState) -> dict:
+    """Per task: the partner's self-play, the initial and the end-of-task zero-shot score with it, and the share
+    of the gap closed (:func:`lh_bench.harness.metrics.adaptation`); the learner's SP retention."""
+    n = len(ctx.partners)
+    ends = [c["index"] - 1 for c in st.checkpoints if c["end_of_task"]]  # rows of the zero-shot matrix
+    rows = st.zero_shot["mean"]
+    end = [rows[ends[k]][k] if k < len(ends) and ends[k] < len(rows) else None for k in range(n)]
+    before = st.before["mean"][:n] if st.before else [None] * n
+    sp = list(st.partner_sp) if st.partner_sp is not None else [None] * n
+    per_task = [None] * n
+    for k in range(n):
+        if None not in (end[k], before[k], sp[k]):
+            per_task[k] = float(metrics.adaptation([end[k]], [before[k]], [sp[k]])[0])
+    sp_b, sp_a = st.sp["before"], st.sp["after"]
+    retention = metrics.sp_retention(sp_b, sp_a) if sp_b is not None and sp_a is not None else None
+    return json_safe({"partner_sp": sp, "before": before, "end_of_task": end, "per_task": per_task,
+                      "sp_retention": retention})  # fmt: skip
+
+
 def _last_row(rows: dict, task: int) -> list | None:
     ends = [r for r in rows["end_of_task"] if r["task"] == task]
     return ends[-1]["mean"] if ends else None
@@ -214,6 +236,10 @@ def final_values(seed_res: dict) -> dict:
     for when in ("before", "after"):
         for key in ("sp", "intra_cp", "inter_cp"):
             out[f"learner_cp.{when}.{key}"] = seed_res["learner_cp"][when][key]
+    ad = seed_res.get("adaptation") or {}
+    vals = [v for v in ad.get("per_task") or [] if v is not None and v == v]
+    out["adaptation.mean"] = float(np.mean(vals)) if vals else None
+    out["sp_retention"] = ad.get("sp_retention")
     return out
 
 

@@ -138,7 +138,18 @@ def test_results_hold_matrices_and_metrics(base_run):
     assert cp["before"]["inter_cp"] == pytest.approx(mh[0] / 25)
     assert cp["after"]["inter_cp"] == pytest.approx(mh[2] / 25)
     assert cp["after"]["sp"] is not None
+    # adaptation: the end-of-task zero-shot score with each partner against its start and its self-play
+    ad = seed["adaptation"]
+    assert ad["before"] == seed["before"]["mean"][:2] and ad["end_of_task"] == [zs[1, 0], zs[3, 1]]
+    assert len(ad["partner_sp"]) == 2 and all(v > 5 for v in ad["partner_sp"])  # piers and iggi play well
+    for k in range(2):
+        gap = ad["partner_sp"][k] - ad["before"][k]
+        want = (ad["end_of_task"][k] - ad["before"][k]) / gap if gap >= 0.5 else None
+        assert ad["per_task"][k] == (pytest.approx(want) if want is not None else None)
+    sp_b, sp_a = seed["learner_cp"]["before"]["sp"], seed["learner_cp"]["after"]["sp"]
+    assert ad["sp_retention"] == (pytest.approx(sp_a / sp_b) if sp_b else None)  # undefined for SP 0
     fin = results["aggregate"]["final"]
+    assert fin["sp_retention"]["values"] == [ad["sp_retention"]]
     assert fin["zero_shot.A"]["mean"] == pytest.approx(m["A"][-1])
     assert fin["zero_shot.A"]["ci_low"] == fin["zero_shot.A"]["ci_high"] == fin["zero_shot.A"]["mean"]  # one seed
 

@@ -126,3 +126,12 @@ def test_bad_shapes_are_rejected():
     with pytest.raises(ValueError):
         m.average_score(A, [0, 0, 2, 2])  # task 2 does not exist with N = 2
     assert m.end_of_task_rows(TASK).tolist() == [1, 3]
+
+
+def test_adaptation_is_the_share_of_the_gap_closed():
+    # partner SP 20, start 5: ending at 12.5 closes half the gap; no gap (start 19.8) is undefined
+    got = m.adaptation([12.5, 20.0, 4.0, 19.9], [5.0, 5.0, 6.0, 19.8], [20.0, 20.0, 16.0, 20.0])
+    assert got[:3].tolist() == pytest.approx([0.5, 1.0, -0.2]) and math.isnan(got[3])
+    with pytest.raises(ValueError, match="one score per task"):
+        m.adaptation([1.0], [1.0, 2.0], [3.0])
+    assert m.sp_retention(20.0, 18.0) == pytest.approx(0.9) and math.isnan(m.sp_retention(0.0, 3.0))
