@@ -21,6 +21,7 @@ from ..suite.jit import MAX_CHUNKS, batch_kernel, kernel
 from ..suite.kernels import apply_move_game, deal_game, legal_mask_game, shuffle_deck
 from ..suite.rules import RUNNING, GameConfig
 from ..suite.state import allocate_state
+from ..suite.thread_choice import ThreadChoice
 from .rule_policies import agent_rng_seed, legal_random, rule_decide
 from .rule_pool import RuleAgentSpec, spec_arrays
 from .rule_view import HLE_DIM, NOOP, NUM_ACTIONS, VIEW_LEN
@@ -85,11 +86,13 @@ def play_items_range(
 
 
 @batch_kernel
-def play_items_parallel(codes, params, pairs, seeds, seat_a, cfg, s, obs, legal2, w, rngs, scores, moves, status):
-    """Every (pair, game) item, cut into ``s.deck.shape[0]`` contiguous chunks spread over threads; chunk c uses
-    state slot c and scratch row c (whole arrays are handed to the range kernel: no slicing here, see
-    :mod:`lh_bench.suite.jit`)."""
-    total = pairs.shape[0] * seeds.shape[0]
+def play_items_parallel(
+    codes, params, pairs, seeds, seat_a, cfg, s, obs, legal2, w, rngs, scores, moves, status, lo, hi
+):
+    """Items ``lo..hi-1`` of the (pair, game) list, cut into ``s.deck.shape[0]`` contiguous chunks spread over
+    threads; chunk c uses state slot c and scratch row c (whole arrays are handed to the range kernel: no slicing
+    here, see :mod:`lh_bench.suite.jit`)."""
+    total = hi - lo
     n = s.deck.shape[0]
     for c in prange(n):
         play_items_range(
@@ -108,9 +111,19 @@ def play_items_parallel(codes, params, pairs, seeds, seat_a, cfg, s, obs, legal2
             moves,
             status,
             c,
-            c * total // n,
-            (c + 1) * total // n,
+            lo + c * total // n,
+            lo + (c + 1) * total // n,
         )
+
+
+ITEMS_PER_CALL = 4096  # games per kernel call when threads may help (about 0.1 s of work)
+_THREADS = ThreadChoice()  # serial or parallel (see lh_bench.suite.thread_choice), shared by every call
+
+
+def _serial_items(codes, params, pairs, seeds, seat_a, cfg, s, obs, legal2, w, rngs, scores, moves, status, lo, hi):
+    """:func:`play_items_parallel`'s items on one thread (state slot and scratch row 0)."""
+    play_items_range(codes, params, pairs, seeds, seat_a, cfg, s, obs, legal2, w, rngs, scores, moves, status, 0,
+                     lo, hi)  # fmt: skip
 
 
 def _as_seeds(seeds) -> np.ndarray:
@@ -176,7 +189,10 @@ def play_rule_matrix(
         out = (scores, moves, status)
         args = (codes, params, pairs, seeds, seat, cfg.kernel_args(), state, obs, legal2, w, rngs) + out
         if n > 1 and numba.get_num_threads() > 1:
-            play_items_parallel(*args)
+            # calls of ITEMS_PER_CALL items, each run serially or in parallel as _THREADS finds faster
+            for lo in range(0, K * G, ITEMS_PER_CALL):
+                hi = min(K * G, lo + ITEMS_PER_CALL)
+                _THREADS.run(_serial_items, play_items_parallel, *args, lo, hi, work=hi - lo)
         else:
             play_items_range(*args, 0, 0, K * G)
     bad = np.argwhere(scores == ILLEGAL)

@@ -287,3 +287,26 @@ def encode_hle_parallel(s, cfg, out):
     n = num_chunks(B)
     for c in prange(n):
         encode_hle_range(s, cfg, out, c * B // n, (c + 1) * B // n)
+
+
+@kernel
+def encode_hle_current_range(s, cfg, out, lo, hi):
+    """Encode games ``lo..hi-1`` for their seat on turn into ``out`` uint8[B, hle_dim]."""
+    for g in range(lo, hi):
+        encode_hle_game(s, g, s.cur[g], cfg, out[g])
+
+
+@kernel
+def encode_hle_current_serial(s, cfg, out):
+    """Every game's encoding for the seat on turn (``s.cur``; in a finished game the seat that would move
+    next): ``out`` uint8[B, hle_dim]."""
+    encode_hle_current_range(s, cfg, out, 0, s.deck.shape[0])
+
+
+@batch_kernel
+def encode_hle_current_parallel(s, cfg, out):
+    """``encode_hle_current_serial`` with chunks of games spread over threads."""
+    B = s.deck.shape[0]
+    n = num_chunks(B)
+    for c in prange(n):
+        encode_hle_current_range(s, cfg, out, c * B // n, (c + 1) * B // n)

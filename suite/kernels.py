@@ -390,3 +390,62 @@ def step_parallel(s, actions, cfg):
     n = num_chunks(B)
     for c in prange(n):
         step_range(s, actions, cfg, c * B // n, (c + 1) * B // n)
+
+
+@kernel
+def validate_current(s, moves, cfg):
+    """Check ``moves`` int64[B], one per game for the seat on turn (finished games ignore theirs), without
+    changing anything. Returns (error_code, game): ERR_RANGE for an id outside 0..noop, ERR_ILLEGAL for the
+    no-op or an illegal move; (ERR_NONE, -1) when every move is acceptable."""
+    P, H = cfg[0], cfg[1]
+    noop = 2 * H + 10 * (P - 1)
+    for g in range(s.deck.shape[0]):
+        if s.status[g] == RUNNING:
+            m = moves[g]
+            if m < 0 or m > noop:
+                return ERR_RANGE, g
+            if m == noop or not is_legal(s, g, m, cfg):
+                return ERR_ILLEGAL, g
+    return ERR_NONE, -1
+
+
+@kernel
+def step_current_range(s, moves, cfg, lo, hi):
+    """Step games ``lo..hi-1`` with the move ``moves[g]`` of the seat on turn (already validated)."""
+    for g in range(lo, hi):
+        if s.status[g] != RUNNING:
+            s.reward[g] = 0.0
+        else:
+            apply_move_game(s, g, moves[g], cfg)
+
+
+@kernel
+def step_current_serial(s, moves, cfg):
+    """Validate ``moves`` int64[B] (:func:`validate_current`) and, if they are all acceptable, step every game.
+    Returns the validation result (error_code, game); nothing changes on an error."""
+    code, g = validate_current(s, moves, cfg)
+    if code == ERR_NONE:
+        step_current_range(s, moves, cfg, 0, s.deck.shape[0])
+    return code, g
+
+
+@batch_kernel
+def step_current_parallel(s, moves, cfg):
+    """``step_current_serial`` with the steps in chunks of games spread over threads."""
+    code, g = validate_current(s, moves, cfg)
+    if code == ERR_NONE:
+        B = s.deck.shape[0]
+        n = num_chunks(B)
+        for c in prange(n):
+            step_current_range(s, moves, cfg, c * B // n, (c + 1) * B // n)
+    return code, g
+
+
+@kernel
+def validate_and_step_serial(s, actions, cfg):
+    """:func:`validate_actions` and, if every action is acceptable, :func:`step_serial`, in one call.
+    Returns (error_code, game, seat)."""
+    code, g, p = validate_actions(s, actions, cfg)
+    if code == ERR_NONE:
+        step_range(s, actions, cfg, 0, s.deck.shape[0])
+    return code, g, p

@@ -2,7 +2,8 @@
 
 Each function takes a :class:`~lh_bench.suite.engine.HanabiEngine`, checks its arguments (raising
 :class:`~lh_bench.suite.engine.EngineInputError` before anything is written) and runs the serial or the
-``prange`` kernel according to ``engine.parallel``. ``perm`` is an Other-Play permutation array int8[B, P, 5]
+``prange`` kernel as the engine's threading says (``engine.run_batch``, ``engine.parallel``). ``perm`` is an
+Other-Play permutation array int8[B, P, 5]
 (see :mod:`lh_bench.suite.other_play`); ``None`` means the identity.
 
 Greedy moves are true-colour move uids of the seat on turn, int[B], -1 for "none" (zeros). Under Other-Play
@@ -91,7 +92,7 @@ def encode_sad(engine: HanabiEngine, out=None, greedy=None, perm=None) -> np.nda
     g = _greedy(engine, greedy)
     perms = _perms(engine, perm)
     if perms is None:
-        (_es.encode_sad_parallel if engine.parallel else _es.encode_sad_serial)(engine.state, engine.cfg, g, out)
+        engine.run_batch("sad", _es.encode_sad_serial, _es.encode_sad_parallel, engine.state, engine.cfg, g, out)
     else:
         fn = _op.encode_sad_perm_parallel if engine.parallel else _op.encode_sad_perm_serial
         fn(engine.state, engine.cfg, perms, g, out)
@@ -107,7 +108,8 @@ def greedy_section(engine: HanabiEngine, greedy, out=None, perm=None) -> np.ndar
     g = _greedy(engine, greedy)
     perms = _perms(engine, perm)
     if perms is None:
-        (_es.encode_greedy_parallel if engine.parallel else _es.encode_greedy_serial)(engine.state, engine.cfg, g, out)
+        serial, parallel = _es.encode_greedy_serial, _es.encode_greedy_parallel
+        engine.run_batch("greedy", serial, parallel, engine.state, engine.cfg, g, out)
     else:
         fn = _op.encode_greedy_perm_parallel if engine.parallel else _op.encode_greedy_perm_serial
         fn(engine.state, engine.cfg, perms, g, out)

@@ -70,6 +70,8 @@ class _HanabiGame:
         self._action_spaces = {a: spaces.Discrete(num_actions) for a in self.possible_agents}
         self._rng: np.random.Generator | None = None
         self.agents: list[str] = []
+        self._move = np.zeros(1, dtype=np.int64)  # step_current's argument
+        self._masks: np.ndarray | None = None  # int8[P, num_actions] of the current state (None: not yet built)
 
     def observation_space(self, agent: str) -> spaces.Space:
         return self._observation_spaces[agent]
@@ -82,15 +84,25 @@ class _HanabiGame:
             self._rng = np.random.default_rng(seed)
         deal_seed = int(self._rng.integers(0, 2**63 - 1))
         self.engine.reset(np.array([deal_seed], dtype=np.uint64))
+        self._masks = None
+
+    def _legal(self) -> np.ndarray:
+        """int8[P, num_actions]: every seat's mask in the current state (built once per state)."""
+        if self._masks is None:
+            self._masks = self.engine.legal_mask()[0, :, : self._num_actions].astype(np.int8)
+        return self._masks
+
+    def _step_engine(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        self._masks = None
+        return self.engine.step(actions)
 
     def _obs(self, agent: str) -> dict[str, np.ndarray]:
         seat = self._seat[agent]
-        mask = self.engine.legal_mask()[0, seat, : self._num_actions].astype(np.int8)
-        return {"observation": self.engine.encode_hle_seat(0, seat), "action_mask": mask}
+        return {"observation": self.engine.encode_hle_seat(0, seat), "action_mask": self._legal()[seat].copy()}
 
     def _checked(self, agent: str, action: Any) -> tuple[int, bool]:
         """(legal action id, whether it replaced an illegal one) for ``agent``."""
-        mask = self.engine.legal_mask()[0, self._seat[agent], : self._num_actions]
+        mask = self._legal()[self._seat[agent]]
         try:
             a = int(action)
         except (TypeError, ValueError):
@@ -157,9 +169,9 @@ class HanabiAECEnv(_HanabiGame, AECEnv):
             return
         move, replaced = self._checked(agent, action)
         self._cumulative_rewards[agent] = 0.0
-        actions = np.full((1, self.config.players), self.config.noop, dtype=np.int64)
-        actions[0, self._seat[agent]] = move
-        reward, done = self.engine.step(actions)
+        self._move[0] = move  # the agent selected is the seat on turn
+        self._masks = None
+        reward, done = self.engine.step_current(self._move)
         r = float(reward[0])
         self.rewards = dict.fromkeys(self.agents, r)
         for a in self.agents:
@@ -207,7 +219,7 @@ class HanabiParallelEnv(_HanabiGame, ParallelEnv):
             row[0, self._seat[a]] = move
             if replaced:
                 infos[a]["illegal_action"] = True
-        reward, done = self.engine.step(row)
+        reward, done = self._step_engine(row)
         r = float(reward[0])
         live = self.agents
         truncated = bool(done[0]) and int(self.engine.status[0]) == TRUNCATED
@@ -228,9 +240,19 @@ def raw_env(**kwargs) -> HanabiAECEnv:
     return HanabiAECEnv(**kwargs)
 
 
+class _OrderEnforcing(wrappers.OrderEnforcingWrapper):
+    """PettingZoo's order-enforcing wrapper with ``last()`` answered by the wrapped env in one call (the
+    inherited ``last`` reads five attributes through the wrapper's ``__getattr__``, a third of a move's time)."""
+
+    def last(self, observe: bool = True):
+        if not self._has_reset:
+            raise AttributeError("agent_selection cannot be accessed before reset")
+        return self.env.last(observe)
+
+
 def env(**kwargs):
     """The AEC env wrapped in PettingZoo's order-enforcing wrapper (the usual ``env()`` factory)."""
-    return wrappers.OrderEnforcingWrapper(raw_env(**kwargs))
+    return _OrderEnforcing(raw_env(**kwargs))
 
 
 def parallel_env(**kwargs) -> HanabiParallelEnv:
