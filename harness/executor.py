@@ -45,6 +45,8 @@ def run_job(fn: Callable[[Any], Any], item: Any, threads: int) -> Any:
         numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
     if "torch" in sys.modules:
         sys.modules["torch"].set_num_threads(max(1, threads))
+    else:  # a job that imports torch later (a cross-play block with a learned agent) starts with this many
+        os.environ["OMP_NUM_THREADS"] = str(max(1, threads))
     return fn(item)
 
 

@@ -2,7 +2,9 @@
 
 Each sub-command lives in ``lh_bench.commands.<name>`` and exposes ``register(subparsers)``, which adds its
 parser and sets ``func`` (called with the parsed namespace, returning an exit code). Command modules import only
-``argparse`` and the ground layer at module level, so that ``lh-bench --help`` loads no engine, torch or Numba.
+``argparse`` and the ground layer at module level, so that ``lh-bench --help`` loads no engine, torch or Numba;
+``main`` imports and registers only the module of the command named on the command line (the top-level help
+comes from :data:`COMMAND_TABLE` alone).
 """
 
 from __future__ import annotations
@@ -13,29 +15,68 @@ import sys
 import traceback
 
 from . import __version__
-from .commands import (
-    baseline,
-    bench,
-    check,
-    compare,
-    inspect,
-    pool,
-    report,
-    rule_agents,
-    run,
-    sweep,
-    tasks,
-    validate,
-    verify,
-    watch,
-)
 from .errors import LhBenchError
 
-COMMANDS = (check, bench, verify, validate, tasks, pool, rule_agents, run, report, compare, baseline, inspect, watch,
-            sweep)  # fmt: skip
+#: every sub-command: its module (``lh_bench.commands.<module>``, whose ``register(subparsers)`` adds its parser;
+#: imported by :func:`command_module`) and its one-line help, listed here so that ``lh-bench --help`` needs none
+#: of the modules
+#: (``tests/test_cli_help.py`` checks that each module registers this name with this help)
+COMMAND_TABLE = {
+    "check": ("check", "conformance checks"),
+    "bench": ("bench", "measure speed (engine vs HLE; R2D2 training)"),
+    "verify": ("verify", "differential checks (the engine against HLE)"),
+    "validate": ("validate", "validate task spec YAML files"),
+    "tasks": ("tasks", "make task specs"),
+    "pool": ("pool", "the partner pool: list, show, cp, stats, heatmap, manifest, train"),
+    "rule-agents": ("rule_agents", "the rule-based partners: list, selfplay, crossplay, bench"),
+    "run": ("run", "continual training of a learner on a task"),
+    "report": ("report", "Table 1 / Table 2 and figures from run directories"),
+    "compare": ("compare", "score-regression check of new runs against baseline runs"),
+    "baseline": ("baseline", "regenerate or check the committed smoke-suite baselines"),
+    "inspect": ("inspect", "convention analysis of an agent: action matrix PNG and fingerprint table"),
+    "watch": ("watch", "play one game and write a step-through HTML page or a hanab.live JSON game"),
+    "sweep": ("sweep", "run a grid of tasks x agents x seeds x budgets, resumable, locally or on Ray"),
+}
 
 
-def build_parser() -> argparse.ArgumentParser:
+def command_module(name: str):  # noqa: C901 - one explicit import per command (import-linter sees them)
+    """The module of sub-command ``name`` (imported on demand)."""
+    if name == "check":
+        from .commands import check as m
+    elif name == "bench":
+        from .commands import bench as m
+    elif name == "verify":
+        from .commands import verify as m
+    elif name == "validate":
+        from .commands import validate as m
+    elif name == "tasks":
+        from .commands import tasks as m
+    elif name == "pool":
+        from .commands import pool as m
+    elif name == "rule-agents":
+        from .commands import rule_agents as m
+    elif name == "run":
+        from .commands import run as m
+    elif name == "report":
+        from .commands import report as m
+    elif name == "compare":
+        from .commands import compare as m
+    elif name == "baseline":
+        from .commands import baseline as m
+    elif name == "inspect":
+        from .commands import inspect as m
+    elif name == "watch":
+        from .commands import watch as m
+    elif name == "sweep":
+        from .commands import sweep as m
+    else:
+        raise KeyError(name)
+    return m
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The full parser, or with ``only`` the parser in which just that sub-command is registered in full (the
+    others appear with their help line, so the top-level help and the choices stay the same)."""
     parser = argparse.ArgumentParser(
         prog="lh-bench",
         description="Lifelong Hanabi benchmark: engine, partner pool, continual-training harness and reports.",
@@ -43,13 +84,26 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"lh-bench {__version__}")
     parser.add_argument("--debug", action="store_true", help="show full tracebacks on errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for command in COMMANDS:
-        command.register(sub)
+    for name, (_, text) in COMMAND_TABLE.items():
+        if only is None or name == only:
+            command_module(name).register(sub)
+        else:
+            sub.add_parser(name, help=text, add_help=False)
     return parser
 
 
+def _command_in(argv: list[str]) -> str:
+    """The sub-command named in ``argv`` ('' when none is: top-level help, version or an unknown name)."""
+    for a in argv:
+        if a == "--debug":
+            continue
+        return a if a in COMMAND_TABLE else ""
+    return ""
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(only=_command_in(argv))
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()

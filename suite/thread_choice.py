@@ -59,12 +59,14 @@ class ThreadChoice:
     """The serial / parallel choice of one call site (see the module docstring).
 
     ``run(serial, parallel, *args, work=1.0)`` calls one of the two drivers with ``args`` and returns its result;
-    ``work`` is the amount of work of this call (e.g. games x steps) when it varies between calls.
+    ``work`` is the amount of work of this call (e.g. games x steps) when it varies between calls. ``threads``:
+    how many threads the parallel driver would use (default: Numba's count); below 2 the serial one runs.
     """
 
-    __slots__ = ("costs", "seen", "calls", "probe", "next_probe", "last")
+    __slots__ = ("costs", "seen", "calls", "probe", "next_probe", "last", "threads")
 
-    def __init__(self) -> None:
+    def __init__(self, threads: Callable[[], int] | None = None) -> None:
+        self.threads = threads or numba_threads  # how many threads the parallel driver would get
         self.costs: tuple[list[float], list[float]] = ([], [])  # last WINDOW seconds per unit: serial, parallel
         self.seen = [0, 0]  # calls of each driver so far
         self.calls = 0
@@ -90,7 +92,7 @@ class ThreadChoice:
         """The driver for the next call (True: parallel)."""
         if _mode != "auto":
             return _mode == "parallel"
-        if numba_threads() < 2:
+        if self.threads() < 2:
             return False
         if min(self.seen) < START + 1:  # warm-up, then alternate until both have START timings
             return self.seen[1] <= self.seen[0]

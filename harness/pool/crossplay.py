@@ -123,6 +123,43 @@ def _pair_scores_policies(
     return out
 
 
+#: pairs sharing a learned agent that play in one engine (K * G games; 4 x 500 = 2000 rows per forward pass)
+PAIRS_PER_BLOCK = 4
+_POLICIES: dict[tuple, object] = {}  # (pool hash of the agent, device) -> policy, kept for the process
+
+
+def learned_blocks(ids: list[str], pairs: np.ndarray, is_learned: np.ndarray) -> list[np.ndarray]:
+    """``pairs`` int[K, 2] (each with a learned agent) grouped by their first learned agent, in blocks of at most
+    :data:`PAIRS_PER_BLOCK` pairs (one engine and one forward pass per agent and step for each block)."""
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    key = np.where(is_learned[pairs[:, 0]], pairs[:, 0], pairs[:, 1]) if len(pairs) else np.zeros(0, np.int64)
+    out = []
+    for agent in dict.fromkeys(key.tolist()):
+        mine = pairs[key == agent]
+        out += [mine[i : i + PAIRS_PER_BLOCK] for i in range(0, len(mine), PAIRS_PER_BLOCK)]
+    return out
+
+
+def learned_block_job(job: tuple) -> np.ndarray:
+    """One executor job: ``(pool, ids, pairs int[K, 2], seeds uint64[G], seat int8[G], device)`` -> int8[K, G]
+    scores of pairs with a learned agent, all K in one engine (:func:`lh_bench.harness.pool.learned_pairs.
+    play_pairs`); the same numbers as playing each pair alone with ``play_policy_games``. Policies are loaded
+    once per process."""
+    from .learned_pairs import play_pairs
+
+    pool, ids, pairs, seeds, seat, device = job
+    pairs = np.asarray(pairs, dtype=np.int64)
+    used = list(dict.fromkeys(pairs.reshape(-1).tolist()))
+    policies = []
+    for u in used:
+        key = (pool.content_hash([ids[u]]), ids[u], str(device))
+        if key not in _POLICIES:
+            _POLICIES[key] = pool.make_policy(ids[u], device=device)
+        policies.append(_POLICIES[key])
+    local = {u: n for n, u in enumerate(used)}
+    return play_pairs([(local[a], local[b]) for a, b in pairs], policies, [ids[u] for u in used], seeds, seat)
+
+
 def compute_cp(
     pool: Pool,
     ids: list[str] | None = None,
@@ -137,8 +174,9 @@ def compute_cp(
     """The CP matrix of ``ids`` (all pool agents by default) over ``games`` deals from ``seed``.
 
     ``executor``: a :func:`lh_bench.harness.executor.get_executor` executor; the rule-vs-rule pairs go to it in
-    blocks (:func:`rule_block_job`), the other pairs are played here. ``None`` plays everything in this process.
-    The numbers are the same whatever the executor or its worker count.
+    blocks (:func:`rule_block_job`), then the pairs with a learned agent in blocks of pairs sharing one
+    (:func:`learned_block_job`). ``None`` plays everything in this process. The numbers are the same whatever
+    the executor or its worker count.
 
     ``reuse``: an earlier matrix (e.g. the shipped one); pairs whose two agents it played with identical manifest
     entries, on the same games and seed, are copied from it instead of replayed (they would come out the same).
@@ -191,10 +229,13 @@ def compute_cp(
             store(blocks[k], rule_block_job(job).astype(np.float64))
     else:
         executor.map(rule_block_job, jobs, on_result=lambda k, r: store(blocks[k], r.astype(np.float64)))
-    loaded: dict = {}
-    for start in range(0, len(other_pairs)):
-        block = other_pairs[start : start + 1]
-        store(block, _pair_scores_policies(pool, ids, block, seeds, seat, device, loaded).astype(np.float64))
+    lblocks = learned_blocks(ids, other_pairs, ~is_rule)
+    ljobs = [(pool, ids, block, seeds, seat, device) for block in lblocks]
+    if executor is None:
+        for k, job in enumerate(ljobs):
+            store(lblocks[k], learned_block_job(job).astype(np.float64))
+    else:
+        executor.map(learned_block_job, ljobs, on_result=lambda k, r: store(lblocks[k], r.astype(np.float64)))
     prog.close()
     result = CPMatrix(ids, mean, sem, games, seed, key, hashes)
     if use_cache:
