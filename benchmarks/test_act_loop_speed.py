@@ -1,6 +1,6 @@
 """The R2D2 self-play act loop vs pure network inference on the same batch, side by side in one run.
 
-    python -m pytest benchmarks/test_act_loop_speed.py --benchmark-columns=median,mean,rounds
+    python -m pytest -n 0 benchmarks/test_act_loop_speed.py --benchmark-columns=median,mean,rounds
 
 Both benchmarks of a group use one Type-1 IQL agent on one torch thread: ``act_loop`` is one step of
 :class:`~lh_bench.agents.r2d2.selfplay.SelfPlayActor` (observe every seat, the batched network call, epsilon-greedy,

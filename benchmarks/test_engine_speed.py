@@ -1,6 +1,6 @@
 """Engine throughput vs HLE's Python API, measured side by side in one run.
 
-    python -m pytest benchmarks/test_engine_speed.py --benchmark-columns=mean,ops,rounds
+    python -m pytest -n 0 benchmarks/test_engine_speed.py --benchmark-columns=mean,ops,rounds
 
 Each benchmark round is a fixed amount of work: ``STEPS`` random-legal steps of 2-player games with the
 canonical encoding of every seat after every step. Compare the ``ops`` column (rounds/s): steps/s is

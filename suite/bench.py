@@ -189,7 +189,8 @@ def hle_api_steps_per_second(seconds: float = 1.0, seed: int = 0) -> dict:
             if state.is_terminal():
                 state = game.new_initial_state()
                 continue
-            c_str = lib.EncodeObservation(enc._encoder, state.observation(state.cur_player()).observation())
+            ob = state.observation(state.cur_player())  # kept alive while its C observation is encoded
+            c_str = lib.EncodeObservation(enc._encoder, ob.observation())
             np.frombuffer(ffi.string(c_str), dtype=np.uint8)[::2] - 48
             lib.DeleteString(c_str)
             moves = state.legal_moves()

@@ -8,7 +8,8 @@ Measures, for one architecture Type and method:
   same number of calls, alternating with the loop in slices of 8 steps: the loop's *overhead* is the median
   over slices of ``t_loop / t_net - 1`` (a slice and the network slice beside it see the same machine noise),
   printed with its quartiles;
-- learner updates/s (prioritized sample, decode of the packed observations, double-Q loss, backward, Adam);
+- learner updates/s (prioritized sample, decode of the packed observations, double-Q loss, backward, Adam) next
+  to the bare forward + backward + Adam of the same network on one batch (:mod:`.update_bench`);
 - replay memory for the paper's buffer sizes.
 """
 
@@ -25,6 +26,7 @@ from .agent import R2D2Agent
 from .config import make_config, parse_method
 from .selfplay import SelfPlayActor
 from .sequence_replay import replay_bytes
+from .update_bench import update_vs_bare
 
 SLICE = 8  # act-loop steps per timed slice
 
@@ -38,6 +40,7 @@ def measure(
     batch: int = 32,
     device: str = "auto",
     threads: int | None = None,
+    hidden: int = 0,
 ) -> dict:
     """The figures of the module docstring as a dict (see ``lh-bench bench train --json``)."""
     cfg = make_config(
@@ -49,6 +52,7 @@ def measure(
         replay_capacity=max(4 * batch, 1024),
         burn_in=max(2 * batch, 64),
         **({} if threads is None else {"torch_threads": threads}),
+        **({"hidden": hidden} if hidden else {}),
     )
     agent = R2D2Agent(cfg, device=device, seed=0)
     actor = SelfPlayActor(agent, games, seed_base=1 << 40)
@@ -95,13 +99,7 @@ def measure(
 
     while not agent.ready():
         actor.run(8)
-    agent.update()  # warm up
-    sync()
-    t0 = time.perf_counter()
-    for _ in range(updates):
-        agent.update()
-    sync()
-    t_upd = time.perf_counter() - t0
+    upd = update_vs_bare(agent, updates, sync=sync)
     item_seats = actor.seats_per_item
     return {
         "type": type_,
@@ -120,7 +118,10 @@ def measure(
         "rounds": rounds,
         "updates": updates,
         "batch_items": cfg.effective(game.players)["batch_size"] if item_seats > 1 else batch,
-        "updates_per_s": updates / t_upd,
+        "updates_per_s": upd["updates_per_s"],
+        "bare_steps_per_s": upd["bare_steps_per_s"],
+        "update_harness_share": upd["harness_share"],
+        "update_harness_quartiles": upd["harness_share_quartiles"],
         "replay": {
             "iql_32768_sad_aux": replay_bytes(32768, 80, 1, True, True),
             "iql_32768_plain": replay_bytes(32768, 80, 1, False, False),

@@ -28,6 +28,7 @@ def register_bench_train(bench_subparsers) -> None:
     p.add_argument("--updates", type=int, default=20, help="timed updates (default 20)")
     p.add_argument("--batch", type=int, default=32, help="sequences per update (default 32)")
     p.add_argument("--device", default="auto", help="auto | cpu | cuda")
+    p.add_argument("--hidden", type=int, default=0, help="hidden size instead of the Type's (128: the lite tier)")
     p.add_argument(
         "--threads",
         type=int,
@@ -47,8 +48,9 @@ def run_bench_train(args) -> int:
 
     try:
         res = measure(
-            args.type, args.method, args.games, args.steps, args.updates, args.batch, args.device, args.threads
-        )
+            args.type, args.method, args.games, args.steps, args.updates, args.batch, args.device, args.threads,
+            args.hidden,
+        )  # fmt: skip
     except ValueError as exc:
         raise LhBenchError(str(exc), 2) from None
     if args.json:
@@ -61,7 +63,12 @@ def run_bench_train(args) -> int:
         f"-> overhead {100 * res['overhead_vs_net']:.1f}% (quartiles over {res['rounds']} slices "
         f"{100 * res['overhead_quartiles'][0]:.1f}..{100 * res['overhead_quartiles'][1]:.1f}%)"
     )
-    print(f"learner: {res['updates_per_s']:.2f} updates/s at {res['batch_items']} sequences per update")
+    print(
+        f"learner: {res['updates_per_s']:.2f} updates/s at {res['batch_items']} sequences per update; the bare "
+        f"forward + backward + Adam of the same batch: {res['bare_steps_per_s']:.2f}/s -> harness "
+        f"{100 * res['update_harness_share']:.1f}% (quartiles {100 * res['update_harness_quartiles'][0]:.1f}.."
+        f"{100 * res['update_harness_quartiles'][1]:.1f}%)"
+    )
     for name, r in res["replay"].items():
         print(
             f"replay {name}: {r['bytes_per_item']:,} B/sequence ({r['bytes_per_step_seat']:.1f} B per step and seat), "
