@@ -93,7 +93,7 @@ def test_per_step_api_rejects_bad_input_before_changing_anything():
     eng.reset(0)
     snap = eng.snapshot()
     with pytest.raises(EngineInputError, match="outside 0..20"):
-        eng.step_current(np.array([0, 99]))
+        eng.step_current(np.array([5, 99]))
     with pytest.raises(EngineInputError, match=r"game 0 seat 0: action 20 .* illegal"):
         eng.step_current(np.array([20, 5]))
     with pytest.raises(EngineInputError, match="shape"):
