@@ -1,6 +1,6 @@
 """Task specs: YAML files that define one Lifelong Hanabi task, their validation and their resolved form.
 
-A spec (``harness/task_schema.json``, JSON Schema draft 2020-12; loaded with ``yaml.safe_load`` only)::
+A spec (``harness/task_schema.json``, JSON Schema draft 2020-12; read by :mod:`lh_bench.yaml_io`, safe and bounded)::
 
     id: hard-5                    # required; a-z 0-9 _ . -
     version: 1                    # required; integer >= 1
@@ -46,6 +46,7 @@ import yaml
 
 from lh_bench.errors import LhBenchError
 from lh_bench.files import sha256_file
+from lh_bench.yaml_io import DEFAULT_LIMITS, YamlError, parse_yaml_text, read_text_limited
 
 from . import task_derive
 from .pool import load_pool
@@ -365,23 +366,14 @@ def resolve_known_agents(known_agents: KnownAgents) -> Callable[[str], bool]:
 
 
 def _parse_yaml(text: str) -> tuple[Any, list[tuple[tuple, str]]]:
-    """(data, errors). Errors carry a pseudo-path: ``()`` for the file, ``("line L, column C",)`` for syntax."""
-
-    def syntax(exc: yaml.YAMLError) -> list[tuple[tuple, str]]:
-        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-        problem = getattr(exc, "problem", None) or str(exc)
-        where = (f"line {mark.line + 1}, column {mark.column + 1}",) if mark is not None else ()
-        return [(where, f"YAML syntax error: {problem}")]
-
+    """(data, errors). Errors carry a pseudo-path: ``()`` for the file, ``("line L, column C",)`` for syntax.
+    The text goes through :mod:`lh_bench.yaml_io` (safe tags; size, depth and alias-expansion limits)."""
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.YAMLError as exc:
-        return None, syntax(exc)
+        data, node = parse_yaml_text(text)
+    except YamlError as exc:
+        where = (f"line {exc.line}, column {exc.column}",) if exc.line is not None else ()
+        return None, [(where, exc.problem)]
     dup_errors = _duplicate_keys(node, ()) if node is not None else []
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        return None, syntax(exc)
     if data is None:
         return None, [((), "the file is empty (expected a mapping with id, version, learner, partners, ...)")]
     if not isinstance(data, dict):
@@ -806,15 +798,9 @@ def validate_task_text(
 def _read(path: str | Path) -> tuple[str | None, str | None]:
     label = os.fspath(path)
     try:
-        return Path(path).read_text(encoding="utf-8"), None
-    except IsADirectoryError:
-        return None, f"{label}: {ROOT}: is a directory, not a task file"
-    except FileNotFoundError:
-        return None, f"{label}: {ROOT}: file not found"
-    except UnicodeDecodeError:
-        return None, f"{label}: {ROOT}: not a UTF-8 text file"
-    except OSError as exc:
-        return None, f"{label}: {ROOT}: cannot read file ({exc.strerror or exc})"
+        return read_text_limited(path, DEFAULT_LIMITS.max_bytes), None
+    except YamlError as exc:
+        return None, f"{label}: {ROOT}: {exc.problem}"
 
 
 def _load(path: str | Path, known_agents: KnownAgents) -> tuple[list[str], TaskSpec | None]:

@@ -29,14 +29,13 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
-
 from lh_bench.errors import LhBenchError
 from lh_bench.reports.compare import Comparison, compare_groups
 from lh_bench.reports.figures import slug
 from lh_bench.reports.grouping import group_runs
 from lh_bench.reports.results_io import load_sources
 from lh_bench.reports.tolerance import DEFAULT_ABS_TOL, DEFAULT_EXACT_TOL, DEFAULT_K, Tolerance
+from lh_bench.yaml_io import YamlError, load_yaml_file
 
 BASELINE_DIR = Path(__file__).resolve().parent / "baselines"
 SUITE_FILE = "suite.yaml"
@@ -67,11 +66,9 @@ def load_suite(folder: str | Path | None = None) -> Suite:
     folder = Path(folder) if folder else BASELINE_DIR
     path = folder / SUITE_FILE
     try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
-    except OSError as exc:
-        raise LhBenchError(f"{path}: cannot read the baseline suite ({exc.strerror or exc})", 2) from None
-    except yaml.YAMLError as exc:
-        raise LhBenchError(f"{path}: invalid YAML ({exc})", 2) from None
+        raw = load_yaml_file(path) or {}
+    except YamlError as exc:
+        raise LhBenchError(f"{path}: cannot read the baseline suite ({exc})", 2) from None
     try:
         cmp = raw.get("compare") or {}
         suite = Suite(

@@ -402,11 +402,11 @@ def parse_init(init: str | None) -> RuleAgentSpec | None:
 
 def resolve_r2d2_init(init: str, weights_dir) -> tuple[Path, str]:
     """``r2d2:AGENT_ID`` -> (weights file, sha256) from ``<weights_dir>/learned.yaml``; the file must match."""
-    import yaml
+    from lh_bench.yaml_io import load_yaml_file
 
     aid = init[len("r2d2:") :]
     manifest = Path(weights_dir) / "learned.yaml"
-    entries = (yaml.safe_load(manifest.read_text()) or {}).get("agents", []) if manifest.exists() else []
+    entries = (load_yaml_file(manifest) or {}).get("agents", []) if manifest.exists() else []
     for e in entries:
         if e.get("id") == aid:
             return Path(weights_dir) / f"{aid}.pt", str(e["sha256"])

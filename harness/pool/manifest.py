@@ -18,6 +18,7 @@ import yaml
 
 from lh_bench.errors import LhBenchError
 from lh_bench.files import sha256_file
+from lh_bench.yaml_io import YamlError, load_yaml_file
 
 POOL_NAME = "lh-bench-default"
 POOL_VERSION = 1
@@ -119,12 +120,11 @@ def _agent_from_dict(d: dict, where: str) -> PoolAgent:
     return PoolAgent(**{k: v for k, v in d.items() if k in known and k != "extra"}, extra=extra)
 
 
-_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 _CACHE: dict[tuple[str, int, int], Pool] = {}
 
 
 def load_pool(path: str | Path | None = None) -> Pool:
-    """Read a pool manifest (safe YAML loading, cached per file version); errors name the file and the entry."""
+    """Read a pool manifest (:mod:`lh_bench.yaml_io`, cached per file version); errors name the file and the entry."""
     path = Path(path) if path else MANIFEST_PATH
     try:
         st = path.stat()
@@ -138,11 +138,10 @@ def load_pool(path: str | Path | None = None) -> Pool:
 
 def _read_pool(path: Path) -> Pool:
     try:
-        data = yaml.load(path.read_text(), Loader=_SAFE_LOADER)  # noqa: S506 - a safe loader
-    except FileNotFoundError:
-        raise LhBenchError(f"{path}: pool manifest not found") from None
-    except yaml.YAMLError as exc:
-        raise LhBenchError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+        data = load_yaml_file(path)
+    except YamlError as exc:
+        where = f"line {exc.line}, column {exc.column}: " if exc.line is not None else ""
+        raise LhBenchError(f"{path}: not valid YAML ({where}{exc.problem})") from None
     if not isinstance(data, dict) or not isinstance(data.get("agents"), list):
         raise LhBenchError(f"{path}: expected a mapping with an 'agents' list")
     agents = [_agent_from_dict(d, f"{path}: agents[{i}]") for i, d in enumerate(data["agents"])]
@@ -172,7 +171,7 @@ def registry_entries() -> list[PoolAgent]:
             )
         )
     if LEARNED_PATH.exists():
-        learned = yaml.safe_load(LEARNED_PATH.read_text()) or {}
+        learned = load_yaml_file(LEARNED_PATH) or {}
         for i, d in enumerate(learned.get("agents", [])):
             a = _agent_from_dict(dict(d), f"{LEARNED_PATH}: agents[{i}]")
             actual = sha256_file(POOL_DIR / a.weights)

@@ -59,9 +59,9 @@ def register_train(pool_subparsers) -> None:
 
 
 def _parse_value(text: str):
-    import yaml
+    from lh_bench.yaml_io import load_yaml_text
 
-    return yaml.safe_load(text)
+    return load_yaml_text(text, "--set value")
 
 
 def build_config(args):
@@ -143,9 +143,11 @@ def merge_manifest(path: Path, entry: dict) -> None:
     """Replace or append ``entry`` (by id) in the YAML file ``{agents: [...]}`` at ``path``."""
     import yaml
 
+    from lh_bench.yaml_io import load_yaml_file
+
     data = {"agents": []}
     if path.exists():
-        data = yaml.safe_load(path.read_text()) or {"agents": []}
+        data = load_yaml_file(path) or {"agents": []}
     agents = [a for a in data.get("agents", []) if a.get("id") != entry["id"]]
     agents.append(entry)
     agents.sort(key=lambda a: a["id"])
