@@ -3,6 +3,9 @@
 Each sub-command lives in ``lh_bench.commands.<name>`` and exposes ``register(subparsers)``, which adds its
 parser and sets ``func`` (called with the parsed namespace, returning an exit code). Command modules import only
 ``argparse`` and the ground layer at module level, so that ``lh-bench --help`` loads no engine, torch or Numba.
+
+Every failure is one line on stderr, ``lh-bench: error: ...``, with an exit code of
+:mod:`lh_bench.exit_codes` (usage errors included); ``--debug`` adds the traceback.
 """
 
 from __future__ import annotations
@@ -30,13 +33,21 @@ from .commands import (
     watch,
 )
 from .errors import LhBenchError
+from .exit_codes import BAD_INPUT, Terminated, classify
 
 COMMANDS = (check, bench, verify, validate, tasks, pool, rule_agents, run, report, compare, baseline, inspect, watch,
             sweep)  # fmt: skip
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (``lh-bench run: error: ...``), exit code 2."""
+
+    def error(self, message: str):
+        self.exit(BAD_INPUT, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="lh-bench",
         description="Lifelong Hanabi benchmark: engine, partner pool, continual-training harness and reports.",
     )
@@ -56,17 +67,18 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         code = args.func(args)
-    except LhBenchError as exc:
-        if args.debug:
-            traceback.print_exc()
-        print(f"lh-bench: error: {exc}", file=sys.stderr)
-        return exc.exit_code
-    except KeyboardInterrupt:
-        print("lh-bench: interrupted", file=sys.stderr)
-        return 130
     except BrokenPipeError:  # e.g. `lh-bench pool list | head`
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the flush at exit
         return 0
+    except (Exception, KeyboardInterrupt, Terminated) as exc:  # every failure: one line and its exit code
+        if args.debug:
+            if not isinstance(exc, LhBenchError):
+                raise  # --debug: an unexpected exception goes on, with its traceback
+            traceback.print_exc()
+        code, line = classify(exc)
+        print(f"lh-bench: {line}" if isinstance(exc, KeyboardInterrupt) else f"lh-bench: error: {line}",
+              file=sys.stderr)  # fmt: skip
+        return code
     return int(code or 0)
 
 

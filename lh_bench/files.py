@@ -2,7 +2,8 @@
 
 :func:`sha256_file` hashes a file in 1 MiB chunks. The ``atomic_write_*`` functions write to ``NAME.tmp-<pid>``
 in the same folder, flush and fsync it, move it over ``NAME`` with ``os.replace`` and fsync the folder, so a crash
-at any moment leaves either the old or the new file, never a partial one.
+at any moment leaves either the old or the new file, never a partial one. A write that fails (a full disk, a
+file size limit) removes its temp file and raises the OSError with ``filename`` set to ``NAME``.
 """
 
 from __future__ import annotations
@@ -41,11 +42,20 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temp file and ``os.replace`` (never a partial file)."""
     path = Path(path)
     tmp = path.with_name(f"{path.name}.tmp-{os.getpid()}")
-    with open(tmp, "wb") as fh:
-        fh.write(data)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException as exc:
+        try:
+            tmp.unlink()
+        except OSError:
+            pass
+        if isinstance(exc, OSError):
+            exc.filename, exc.filename2 = str(path), None
+        raise
     fsync_dir(path.parent)
 
 
