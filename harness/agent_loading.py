@@ -24,12 +24,18 @@ from pathlib import Path
 from typing import Any
 
 from lh_bench.errors import LhBenchError, one_line
+from lh_bench.exit_codes import AGENT_FAILURE
 
 from .protocol import ENCODINGS, Policy
 
 
 def _fail(spec: str, what: str) -> LhBenchError:
     return LhBenchError(f"agent {spec!r}: {what}", 2)
+
+
+def _exited(spec: str, doing: str, exc: SystemExit) -> LhBenchError:
+    """``sys.exit`` in the agent's code is an agent failure (exit code 1), not the end of lh-bench."""
+    return LhBenchError(f"agent {spec!r}: {doing} called sys.exit({exc.code!r})", AGENT_FAILURE)
 
 
 def _is_file_spec(target: str) -> bool:
@@ -63,6 +69,12 @@ def _import_file(spec: str, target: str):
     except Exception as exc:
         del sys.modules[mod_name]
         raise _fail(spec, f"importing {target} failed: {one_line(exc)}") from exc
+    except SystemExit as exc:
+        del sys.modules[mod_name]
+        raise _exited(spec, f"importing {target}", exc) from None
+    except BaseException:
+        sys.modules.pop(mod_name, None)
+        raise
     return module
 
 
@@ -81,6 +93,8 @@ def _import_dotted(spec: str, target: str):
         raise _fail(spec, f"syntax error in {exc.filename or target}, line {exc.lineno}: {exc.msg}") from exc
     except Exception as exc:
         raise _fail(spec, f"importing module {target!r} failed: {one_line(exc)}") from exc
+    except SystemExit as exc:
+        raise _exited(spec, f"importing module {target!r}", exc) from None
 
 
 def check_policy_object(spec: str, obj: Any) -> Policy:
@@ -136,4 +150,6 @@ def load_policy(name: str, **kwargs: Any) -> Policy:
         obj = factory(**kwargs)
     except Exception as exc:
         raise _fail(spec, f"constructing {attr}({', '.join(kwargs)}) raised {one_line(exc)}") from exc
+    except SystemExit as exc:
+        raise _exited(spec, f"constructing {attr}", exc) from None
     return check_policy_object(spec, obj)

@@ -48,6 +48,7 @@ Everything up to the last checkpoint stays on disk and resumable.
 from __future__ import annotations
 
 import copy
+import functools
 import inspect
 import math
 import random
@@ -93,12 +94,15 @@ class RunSettings:
 
 
 # ------------------------------------------------------------------------------------------ building agents
-def learner_factory(agent: str, spec: Any, budget: Any, device: str, extra: Mapping | None = None) -> Callable:
+def learner_factory(
+    agent: str, spec: Any, budget: Any, device: str, extra: Mapping | None = None, timeout: float | None = None
+) -> Callable:
     """``make(seed) -> learner``: loads ``agent`` with the keywords its constructor accepts.
 
     Offered keywords: ``seed``, ``budget`` (dict), ``budget_name`` (``smoke``/``small``/``paper``), ``config``
     (``GameConfig``), ``encoding`` (the spec's), ``device``, ``initial`` (the spec's learner, see
-    :func:`initial_learner`) and any ``extra``. A constructor with ``**kwargs`` gets them all.
+    :func:`initial_learner`) and any ``extra``. A constructor with ``**kwargs`` gets them all. Importing and
+    constructing is a guarded call limited to ``timeout`` seconds (:func:`~lh_bench.harness.play.guarded_call`).
     """
     learner = spec.learner
     offered = {
@@ -112,8 +116,11 @@ def learner_factory(agent: str, spec: Any, budget: Any, device: str, extra: Mapp
     }
 
     def make(seed: int):
-        kwargs = accepted_keywords(agent, {"seed": int(seed), **offered})
-        obj = load_policy(agent, **kwargs)
+        def build():
+            return load_policy(agent, **accepted_keywords(agent, {"seed": int(seed), **offered}))
+
+        obj = guarded_call(agent, f"seed {seed}", "constructing the learner", build, timeout=timeout,
+                           passthrough=(LhBenchError,))  # fmt: skip
         missing = [m for m in LEARNER_METHODS if not callable(getattr(obj, m, None))]
         if missing:
             raise LhBenchError(
@@ -157,12 +164,15 @@ def accepted_keywords(agent: str, offered: dict) -> dict:
     return {k: v for k, v in offered.items() if k in params}
 
 
-def partner_factory(device: str = "cpu") -> Callable[[str], Any]:
-    """``make(agent_id) -> Policy``: a pool id (built by the pool) or a ``MODULE:CLASS`` / ``FILE.py:CLASS``."""
+def partner_factory(device: str = "cpu", timeout: float | None = None) -> Callable[[str], Any]:
+    """``make(agent_id) -> Policy``: a pool id (built by the pool) or a ``MODULE:CLASS`` / ``FILE.py:CLASS`` (its
+    construction limited to ``timeout`` seconds)."""
 
     def make(agent_id: str):
         if ":" in agent_id:
-            return load_policy(agent_id)
+            build = functools.partial(load_policy, agent_id)
+            return guarded_call(agent_id, "construction", "constructing the agent", build, timeout=timeout,
+                                passthrough=(LhBenchError,))  # fmt: skip
         try:
             return load_agent(agent_id, device=device)
         except LhBenchError as exc:
@@ -199,9 +209,9 @@ class ContinualHarness:
         self.checkpointer = Checkpointer(run_dir, settings.keep_checkpoints)
         self.on_event = on_event
         self.make_learner = make_learner or learner_factory(
-            settings.agent, self.spec, self.budget, settings.device, settings.learner_kwargs
+            settings.agent, self.spec, self.budget, settings.device, settings.learner_kwargs, settings.timeout
         )
-        self.make_partner = make_partner or partner_factory(settings.device)
+        self.make_partner = make_partner or partner_factory(settings.device, settings.timeout)
         self.partner_ids = list(self.spec.partners)
         self.held_out_ids = list(self.spec.held_out)
         self.eval_ids = self.partner_ids + [INITIAL_SELF]
@@ -447,8 +457,8 @@ class ContinualHarness:
         )  # fmt: skip
 
     def _limit(self, agent_id: str) -> float | None:
-        """The per-call timeout applies to the learner's code: the learner and its copies, not pool partners."""
-        return self.timeout if agent_id in (INITIAL_SELF, self.name) else None
+        """The per-call timeout applies to user code: the learner, its copies and code partners, not pool agents."""
+        return self.timeout if agent_id in (INITIAL_SELF, self.name) or ":" in agent_id else None
 
     # -------------------------------------------------------------- helpers
     def _record_learner_init(self, seed: int) -> None:

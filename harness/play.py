@@ -12,8 +12,9 @@ all B games (finished games and seats not on turn must answer the no-op), fed it
 Every returned action goes through a validator (by default :func:`validate_actions`: shape (B,), integer dtype,
 no NaN, legal under the mask, which also covers "the no-op when not on turn"); a violation raises
 :class:`AgentError` naming the agent, the game and the step; so does an exception inside the policy and (with
-``timeout``) a call that takes longer than ``timeout`` seconds. Timeouts use ``SIGALRM`` and only work in the main
-thread of the process; a hang inside compiled code that never returns to the interpreter cannot be interrupted.
+``timeout``) a call that takes longer than ``timeout`` seconds. Timeouts use ``SIGALRM`` in the main thread; a call
+that ignores the signal, or hangs inside compiled code, is ended by the :mod:`~lh_bench.harness.watchdog` when one
+is installed (``lh-bench run --timeout`` installs it).
 
 What the callers add, through arguments rather than copies of the loop:
 
@@ -42,15 +43,18 @@ from typing import Any
 import numpy as np
 
 from lh_bench.errors import LhBenchError, one_line
+from lh_bench.exit_codes import ENVIRONMENT
 from lh_bench.suite.engine import HanabiEngine
 
+from . import watchdog
 from .protocol import ENCODINGS
 
 MAX_STEPS = 1000  # no 2-player game lasts this long; reaching it means the engine never ended a game
 
 
 class AgentError(LhBenchError):
-    """A policy misbehaved (raised, illegal/ill-shaped/NaN action, timed out). One line; exit code 1.
+    """A policy misbehaved (raised, illegal/ill-shaped/NaN action, timed out, called ``sys.exit``). One line; exit
+    code 1 (3 when the agent's call ran out of memory).
 
     ``agent`` names the policy, ``where`` the place (e.g. ``"step 12, game 3"``), ``reason`` what happened.
     Callers add context with :meth:`within`.
@@ -62,7 +66,8 @@ class AgentError(LhBenchError):
 
     def within(self, context: str) -> AgentError:
         """The same error with ``context`` (e.g. ``"task 1 (partner piers), epoch 3, training"``) prefixed."""
-        return AgentError(self.agent, f"{context}, {self.where}" if context else self.where, self.reason)
+        where = f"{context}, {self.where}" if context else self.where
+        return AgentError(self.agent, where, self.reason, self.exit_code)
 
 
 class CallTimeout(BaseException):
@@ -76,19 +81,34 @@ def derive_seed(*counters: int) -> int:
     return int((int(state[0]) << 31) ^ int(state[1])) & ((1 << 63) - 1)
 
 
-def _on_alarm(signum, frame):
-    raise CallTimeout()
+class _Alarm:
+    """The SIGALRM handler of one limited call; ``fired`` tells whether it went off."""
+
+    def __init__(self):
+        self.fired = False
+
+    def __call__(self, signum, frame):
+        self.fired = True
+        raise CallTimeout()
 
 
-def guarded_call(agent: str, where: str, what: str, fn: Callable, *args, timeout: float | None = None) -> Any:
+def guarded_call(
+    agent: str, where: str, what: str, fn: Callable, *args, timeout: float | None = None, passthrough: tuple = ()
+) -> Any:
     """``fn(*args)``; any exception (or running past ``timeout`` s) becomes :class:`AgentError`.
 
-    Outside the main thread the call cannot be interrupted; it is then only reported after it returns late.
+    ``SystemExit`` raised by the agent is an :class:`AgentError` too; exceptions of the types in ``passthrough``
+    are raised as they are. The limit is ``SIGALRM`` in the main thread; a call that returns after its limit
+    (it swallowed the signal, or ran outside the main thread) is reported when it returns, and one that does not
+    return is ended by the installed :mod:`~lh_bench.harness.watchdog`, if any.
     """
     limited = timeout is not None and timeout > 0
     use_alarm = limited and threading.current_thread() is threading.main_thread()
+    dog = watchdog.active() if limited else None
+    token = dog.arm(timeout, agent, where, what) if dog is not None else None
     t0 = time.monotonic()
-    old = signal.signal(signal.SIGALRM, _on_alarm) if use_alarm else None
+    alarm = _Alarm() if use_alarm else None
+    old = signal.signal(signal.SIGALRM, alarm) if use_alarm else None
     try:
         try:
             if use_alarm:
@@ -99,15 +119,23 @@ def guarded_call(agent: str, where: str, what: str, fn: Callable, *args, timeout
                 signal.setitimer(signal.ITIMER_REAL, 0)
     except CallTimeout:
         raise AgentError(agent, where, f"{what} did not return within {timeout:g} s (timeout)") from None
-    except AgentError:
+    except (AgentError, *passthrough):
         raise
+    except SystemExit as exc:
+        raise AgentError(agent, where, f"{what} called sys.exit({exc.code!r})") from None
+    except MemoryError as exc:  # the machine ran out of memory: an environment failure, in the agent's call
+        raise AgentError(agent, where, f"{what} raised {one_line(exc)} (out of memory)", ENVIRONMENT) from None
     except Exception as exc:
         raise AgentError(agent, where, f"{what} raised {one_line(exc)}") from exc
     finally:
         if use_alarm:
             signal.signal(signal.SIGALRM, old)
-    if limited and not use_alarm and time.monotonic() - t0 > timeout:
-        raise AgentError(agent, where, f"{what} took {time.monotonic() - t0:.1f} s (timeout {timeout:g} s)")
+        if token is not None:
+            dog.disarm(token)
+    if limited and (time.monotonic() - t0 > timeout or (alarm is not None and alarm.fired)):
+        took = time.monotonic() - t0
+        raise AgentError(agent, where, f"{what} did not return within {timeout:g} s (timeout; it returned after "
+                         f"{took:.1f} s)")  # fmt: skip
     return result
 
 
