@@ -14,10 +14,34 @@ from pathlib import Path
 from lh_bench.errors import LhBenchError
 
 from .results import SeedState
-from .run_dir import RunDir, global_rng_states, load_checkpoint, save_checkpoint
+from .run_dir import RunDir, RunDirError, global_rng_states, load_checkpoint, save_checkpoint
 
 CHECKPOINT_FORMAT = 1
 KEEP_CHOICES = ("all", "task_ends", "last")
+NUMBERED_KEYS = ("format", "seed", "index", "kind", "learner", "harness", "rng", "events_offset")
+RNG_KEYS = ("python", "numpy", "torch")
+
+
+def checked_payload(path: Path, payload: object, keys: Sequence[str]) -> dict:
+    """``payload`` if it is a checkpoint of this format with ``keys`` (a numbered one: a valid seed state and
+    generator states too); else :class:`RunDirError` naming the file."""
+    why = None
+    if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
+        why = f"not an lh-bench checkpoint of format {CHECKPOINT_FORMAT}"
+    elif missing := [k for k in keys if k not in payload]:
+        why = f"it lacks {', '.join(missing)}"
+    elif "harness" in keys:
+        rng = payload["rng"]
+        if not isinstance(rng, dict) or any(k not in rng for k in RNG_KEYS):
+            why = "its random generator states are incomplete"
+        else:
+            try:
+                SeedState.from_dict(payload["harness"])
+            except (TypeError, ValueError, KeyError) as exc:
+                why = f"its harness state cannot be read ({type(exc).__name__}: {exc})"
+    if why is not None:
+        raise RunDirError(f"{path}: {why}; delete it to resume from the checkpoint before, or start a new run")
+    return payload
 
 
 class Checkpointer:
@@ -35,7 +59,8 @@ class Checkpointer:
 
     def initial(self, seed: int) -> dict:
         """The learner's ``state_dict`` as it was built for ``seed``."""
-        return load_checkpoint(self.dir.checkpoint_path(seed, None))["learner"]
+        path = self.dir.checkpoint_path(seed, None)
+        return checked_payload(path, load_checkpoint(path), ("format", "learner"))["learner"]
 
     # -------------------------------------------------------------- numbered checkpoints
     def save(self, state: SeedState, kind: str, learner_sd: dict, log: Callable[[dict], None]) -> Path:
@@ -71,7 +96,7 @@ class Checkpointer:
     def latest(self, seed: int) -> tuple[Path, dict] | None:
         """(path, payload) of ``seed``'s latest numbered checkpoint, or None."""
         path = self.dir.latest_checkpoint(seed)
-        return (path, load_checkpoint(path)) if path is not None else None
+        return (path, checked_payload(path, load_checkpoint(path), NUMBERED_KEYS)) if path is not None else None
 
     def seed_start_offset(self, seeds: Sequence[int], index: int) -> int:
         """Events-log length when seed ``seeds[index]`` started: the previous seed's final checkpoint's, or 0."""

@@ -3,17 +3,23 @@
 Layout::
 
     DIR/
+      run.lock         the lock (an flock) of the process working in DIR, and its PID (harness/run_lock.py)
       spec.yaml        the resolved task spec (``TaskSpec.resolved()``), written once
-      manifest.json    git commit, package versions, seeds, engine version, device, command line, resumes
+      manifest.json    git commit, package versions, seeds, engine version, device, command line, resumes;
+                       written last when the directory is created: it marks DIR as a run
       events.jsonl     one JSON object per line (``{"event": NAME, "seed": S, ...}``), append-only
       checkpoints/     seed<S>/initial.pt and seed<S>/ckpt_<NNNNNN>.pt (torch.save; see below)
       results.json     scores and metrics (``harness/results_schema.json``), rewritten at every checkpoint
 
+``results.json``'s ``status``: ``running`` while a process works on it, ``complete`` at the end, ``failed`` (with
+``error``: the one line and the exit code) or ``interrupted`` when the process stopped on an error or a signal;
+a process killed outright cannot say so, and readers call a ``running`` run whose lock is free interrupted.
+
 Atomicity: JSON, YAML and checkpoint files are written to ``NAME.tmp-<pid>`` in the same folder, flushed, fsynced
-and moved over ``NAME`` with ``os.replace``; a crash at any moment leaves the previous version intact (leftover
-temp files are removed when the directory is opened again). ``events.jsonl`` is append-only; each checkpoint
-records its byte length, and a resumed run cuts the file back to that length, so the log never holds the
-events of work that was redone (nor a half-written last line).
+and moved over ``NAME`` with ``os.replace``; a crash at any moment leaves the previous version intact. ``events.jsonl``
+is append-only; each checkpoint records its byte length, and a resumed run cuts the file back to that length, so the
+log never holds the events of work that was redone. Opening a directory to resume it repairs what a kill can leave
+(``harness/run_repair.py``): leftover temp files are removed and a half-written last line of ``events.jsonl`` is cut.
 
 Checkpoints are read with ``torch.load(weights_only=True)``. NumPy arrays inside a payload (the learner's
 ``state_dict`` may hold them) are stored as ``{"__ndarray__": uint8 tensor, "dtype": str, "shape": [...]}`` and
@@ -26,6 +32,7 @@ import json
 import os
 import platform
 import sys
+import time
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -35,9 +42,13 @@ import jsonschema
 import numpy as np
 import yaml
 
-from lh_bench.errors import LhBenchError
+from lh_bench.errors import LhBenchError, one_line
+from lh_bench.exit_codes import AGENT_FAILURE
 from lh_bench.files import atomic_write_bytes, atomic_write_json, atomic_write_text
 from lh_bench.provenance import git, git_dirty, package_versions
+from lh_bench.yaml_io import YamlError, load_yaml_file
+
+from .run_repair import repair
 
 SCHEMA_FILE = "results_schema.json"
 ND_TAG = "__ndarray__"
@@ -45,6 +56,13 @@ ND_TAG = "__ndarray__"
 
 class RunDirError(LhBenchError):
     """A run directory that cannot be used as asked (exit code 2)."""
+
+
+class CheckpointError(LhBenchError):
+    """A learner state that ``torch.save`` cannot store (exit code 1: the learner's ``state_dict`` is at fault)."""
+
+    def __init__(self, message: str):
+        super().__init__(message, AGENT_FAILURE)
 
 
 # ------------------------------------------------------------------------------------------ checkpoint payloads
@@ -90,7 +108,12 @@ def save_checkpoint(path: Path, payload: dict) -> None:
     import torch
 
     buf = io.BytesIO()
-    torch.save(pack(payload), buf)
+    try:
+        torch.save(pack(payload), buf)
+    except (OSError, MemoryError):
+        raise
+    except Exception as exc:
+        raise CheckpointError(f"{path}: the learner's state cannot be checkpointed ({one_line(exc)})") from None
     atomic_write_bytes(Path(path), buf.getvalue())
 
 
@@ -103,7 +126,10 @@ def load_checkpoint(path: Path) -> dict:
     except Exception as exc:
         first = str(exc).splitlines()[0] if str(exc) else ""
         raise RunDirError(f"{path}: cannot read the checkpoint ({type(exc).__name__}: {first})") from None
-    return unpack(raw)
+    try:
+        return unpack(raw)
+    except Exception as exc:
+        raise RunDirError(f"{path}: corrupt checkpoint ({one_line(exc)})") from None
 
 
 # ------------------------------------------------------------------------------------------ RNG states
@@ -157,9 +183,9 @@ class EventLog:
         return self.path.stat().st_size
 
     def truncate(self, offset: int) -> None:
-        """Cut the log back to ``offset`` bytes (what it held at a checkpoint)."""
+        """Cut the log back to ``offset`` bytes (what it held at a checkpoint); a shorter log is left as it is."""
         with open(self.path, "r+b") as fh:
-            fh.truncate(offset)
+            fh.truncate(min(int(offset), os.fstat(fh.fileno()).st_size))
             fh.flush()
             os.fsync(fh.fileno())
 
@@ -247,7 +273,19 @@ class RunDir:
         self.manifest_path = self.path / "manifest.json"
         self.results_path = self.path / "results.json"
         self.checkpoints = self.path / "checkpoints"
-        self.events = EventLog(self.path / "events.jsonl") if self.path.is_dir() else None
+        self._events: EventLog | None = None
+        self.repairs: list[str] = []
+
+    @property
+    def events(self) -> EventLog | None:
+        """The events log of a directory that holds a run (None otherwise: nothing is created in other folders)."""
+        if self._events is None and self.manifest_path.exists():
+            self._events = EventLog(self.path / "events.jsonl")
+        return self._events
+
+    @events.setter
+    def events(self, log: EventLog) -> None:
+        self._events = log
 
     # -------------------------------------------------------------- create / open
     def exists(self) -> bool:
@@ -261,29 +299,44 @@ class RunDir:
             self.checkpoints.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise RunDirError(f"{self.path}: cannot create the run directory ({exc.strerror or exc})") from exc
-        atomic_write_text(self.spec_path, yaml.safe_dump(resolved_spec, sort_keys=False))
-        atomic_write_json(self.manifest_path, manifest)
         self.events = EventLog(self.path / "events.jsonl")
         self.events.truncate(0)
+        atomic_write_text(self.spec_path, yaml.safe_dump(resolved_spec, sort_keys=False))
+        atomic_write_json(self.manifest_path, manifest)
 
     def open(self) -> dict:
-        """Open an existing run for resuming; returns its manifest. Leftover temp files are removed."""
+        """Open an existing run for resuming (its lock held); returns its manifest. What a kill can leave is
+        repaired first (:func:`~lh_bench.harness.run_repair.repair`); ``self.repairs`` says what was done."""
         if not self.exists():
             raise RunDirError(f"{self.path} holds no run to resume (no spec.yaml / manifest.json)")
-        for tmp in self.path.rglob("*.tmp-*"):
-            try:
-                tmp.unlink()
-            except OSError:
-                pass
+        manifest = self.read_manifest()
+        self.read_spec()
+        self.repairs = repair(self.path)
         self.checkpoints.mkdir(exist_ok=True)
         self.events = EventLog(self.path / "events.jsonl")
-        return self.read_manifest()
+        return manifest
 
     def read_manifest(self) -> dict:
-        return json.loads(self.manifest_path.read_text(encoding="utf-8"))
+        """The manifest; :class:`RunDirError` naming the file when it cannot be read or is not an object."""
+        try:
+            data = json.loads(self.manifest_path.read_text(encoding="utf-8"))
+        except OSError as exc:
+            raise RunDirError(f"{self.manifest_path}: cannot read ({exc.strerror or exc})") from None
+        except (UnicodeDecodeError, ValueError, RecursionError) as exc:
+            raise RunDirError(f"{self.manifest_path}: corrupt, not valid JSON ({one_line(exc)})") from None
+        if not isinstance(data, dict):
+            raise RunDirError(f"{self.manifest_path}: corrupt, not a JSON object")
+        return data
 
     def read_spec(self) -> dict:
-        return yaml.safe_load(self.spec_path.read_text(encoding="utf-8"))
+        """The resolved spec; :class:`RunDirError` naming the file when it cannot be read or is not a mapping."""
+        try:
+            data = load_yaml_file(self.spec_path)
+        except YamlError as exc:
+            raise RunDirError(f"{self.spec_path}: corrupt ({exc.problem})") from None
+        if not isinstance(data, dict):
+            raise RunDirError(f"{self.spec_path}: corrupt, not a mapping")
+        return data
 
     def write_manifest(self, manifest: dict) -> None:
         atomic_write_json(self.manifest_path, manifest)
@@ -324,6 +377,30 @@ class RunDir:
         atomic_write_json(self.results_path, safe)
 
     def read_results(self) -> dict | None:
+        """results.json, or None when there is none; :class:`RunDirError` naming the file when it is corrupt."""
         if not self.results_path.exists():
             return None
-        return json.loads(self.results_path.read_text(encoding="utf-8"))
+        try:
+            return json.loads(self.results_path.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+            raise RunDirError(f"{self.results_path}: cannot be read ({one_line(exc)})") from None
+
+    def mark_stopped(self, status: str, message: str, exit_code: int) -> None:
+        """Record that the process stops before the run is complete: an ``error`` (or ``interrupted``) event, and
+        results.json's ``status`` set to ``status`` (``failed`` / ``interrupted``) with ``error`` = ``{"message",
+        "exit_code"}``. Best effort (on a full disk the writes may fail; readers then see an interrupted run)."""
+        event = {"event": "error" if status == "failed" else "interrupted", "message": message,
+                 "exit_code": int(exit_code), "time": round(time.time(), 3)}  # fmt: skip
+        try:
+            if self.events is not None:
+                self.events.append(event)
+        except OSError:
+            pass
+        try:
+            results = self.read_results()
+            if isinstance(results, dict) and results.get("status") != "complete":
+                results["status"] = status
+                results["error"] = {"message": message, "exit_code": int(exit_code)}
+                atomic_write_json(self.results_path, results)
+        except (OSError, LhBenchError):
+            pass

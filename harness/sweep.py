@@ -1,6 +1,6 @@
 """Sweeps: a declarative grid of continual-training runs, one cell per (task, agent, seed, budget).
 
-A sweep file (YAML, read with ``yaml.safe_load``)::
+A sweep file (YAML, read by :mod:`lh_bench.yaml_io`: safe and bounded)::
 
     tasks: [tasks/easy.yaml, tasks/hard.yaml]   # required: task spec files, relative to the sweep file
     agents: [lh_bench.agents.linear_q:LinearQLearner]   # required: MODULE:CLASS or FILE.py:CLASS learners
@@ -13,25 +13,26 @@ Each cell is keyed by :func:`cell_key`, a content hash of (resolved task spec, a
 ``lh_bench.__version__`` + git commit when available), and runs in its own run directory ``OUT/cells/<key>/``
 (:mod:`lh_bench.harness.run_dir`: spec, manifest, checkpoints, ``results.json``). A cell whose ``results.json``
 says ``complete`` is skipped, an unfinished one is resumed from its last checkpoint, so a sweep is idempotent and
-resumable, and the same cell is never run twice across sweeps that share ``OUT``. Cells are executor jobs
-(:mod:`lh_bench.harness.executor`); a cell's results do not depend on the backend or the worker count.
+resumable, and the same cell is never run twice across sweeps that share ``OUT``: a cell's directory is locked
+while a process runs it (:mod:`lh_bench.harness.run_session`). Cells are executor jobs
+(:mod:`lh_bench.harness.executor`); a cell's results do not depend on the backend or the worker count. Learners
+that are not lh-bench's own code, and code partners of the tasks, run only with ``lh-bench sweep --allow-code``
+(:func:`code_problems`).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import shutil
 import time
 import warnings
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from lh_bench import __version__
 from lh_bench.errors import LhBenchError
+from lh_bench.yaml_io import YamlError, load_yaml_file
 
 SWEEP_KEYS = ("tasks", "agents", "seeds", "budgets", "device", "timeout")
 CELL_FILE = "cell.json"
@@ -68,13 +69,10 @@ def load_sweep(path: str | Path) -> Sweep:
     """Parse and validate a sweep file; every problem is a one-line :class:`LhBenchError` ``FILE: FIELD: ...``."""
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise LhBenchError(f"{path}: cannot read: {exc.strerror or exc}", 2) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-        raise LhBenchError(f"{path}: {where}invalid YAML ({getattr(exc, 'problem', None) or exc})", 2) from None
+        data = load_yaml_file(path)
+    except YamlError as exc:
+        where = f"line {exc.line}, column {exc.column}: " if exc.line is not None else ""
+        raise LhBenchError(f"{path}: {where}invalid YAML ({exc.problem})", 2) from None
 
     def fail(field: str, message: str):
         raise LhBenchError(f"{path}: {field}: {message}", 2)
@@ -127,6 +125,20 @@ def load_sweep(path: str | Path) -> Sweep:
     if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, int | float) or timeout <= 0):
         fail("timeout", "expected a number of seconds > 0 (or null)")
     return Sweep(path, tuple(tasks), agents, seeds, budgets, device, None if timeout is None else float(timeout))
+
+
+def code_problems(sweep: Sweep, allow_code: bool) -> list[str]:
+    """``FILE: FIELD: message`` lines for code the sweep (its learners, its tasks' partners) may not run."""
+    from . import code_policy, preflight
+    from .task_spec import TaskSpecError
+
+    out = code_policy.sweep_code_problems(str(sweep.path), sweep.agents, allow_code)
+    for task in sweep.tasks:
+        try:
+            preflight.load_checked_task(task, allow_code)
+        except TaskSpecError as exc:
+            out += exc.errors
+    return out
 
 
 def _resolve_agent(agent: str, base: Path) -> str:
@@ -191,7 +203,7 @@ def cell_results(cell_dir: str | Path) -> dict | None:
     p = Path(cell_dir) / "results.json"
     try:
         results = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+    except (OSError, ValueError, RecursionError):
         return None
     return results if isinstance(results, dict) and results.get("status") == "complete" else None
 
@@ -226,32 +238,32 @@ def run_cell(cell: Cell) -> dict:
 
 
 def _run(cell: Cell) -> dict:
+    """Run or resume one cell in its locked directory (a folder without a run, e.g. one whose creation was
+    killed, is started again); a failure marks the cell's results.json failed (:class:`RunSession`)."""
     from lh_bench.files import atomic_write_json
 
     from .continual import ContinualHarness, RunSettings
-    from .run_dir import RunDir, build_manifest
+    from .run_dir import build_manifest
+    from .run_session import RunSession
 
     spec = _load_spec(cell.task)
     budget = spec.budget(cell.budget)
-    run_dir = RunDir(cell.dir)
-    resume = run_dir.exists()
-    if resume:
-        run_dir.open()
-    else:
-        if Path(cell.dir).exists():  # killed while the directory was being created: start it again
-            shutil.rmtree(cell.dir)
-            run_dir = RunDir(cell.dir)
-        manifest = build_manifest(
-            task=spec.id, agent=cell.agent, budget=budget.name, seeds=[cell.seed], task_file=cell.task,
-            task_sha256=spec.source_sha256, eval_seed=spec.seeds.eval, device=cell.device, timeout=cell.timeout,
-            created=time.time(), sweep_cell=cell.key,
+    identity = {"task": spec.id, "agent": cell.agent, "budget": budget.name, "seeds": [cell.seed]}
+
+    def manifest() -> dict:
+        return build_manifest(
+            **identity, task_file=cell.task, task_sha256=spec.source_sha256, eval_seed=spec.seeds.eval,
+            device=cell.device, timeout=cell.timeout, created=time.time(), sweep_cell=cell.key,
         )  # fmt: skip
-        run_dir.create(spec.resolved(), manifest)
-        atomic_write_json(Path(cell.dir) / CELL_FILE, asdict(cell))
-    settings = RunSettings(
-        spec=spec, budget=budget, agent=cell.agent, seeds=[cell.seed], device=cell.device, timeout=cell.timeout
-    )
-    return ContinualHarness(settings, run_dir).run(resume=resume)
+
+    session = RunSession(cell.dir, False, identity, spec.resolved(), manifest, start_over=True)
+    with session as run_dir:
+        if not session.resume:
+            atomic_write_json(Path(cell.dir) / CELL_FILE, asdict(cell))
+        settings = RunSettings(
+            spec=spec, budget=budget, agent=cell.agent, seeds=[cell.seed], device=cell.device, timeout=cell.timeout
+        )
+        return ContinualHarness(settings, run_dir).run(resume=session.resume)
 
 
 # ------------------------------------------------------------------------------------------ running

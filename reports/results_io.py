@@ -7,7 +7,9 @@ A *source* given on the command line is one of
   is read when the file is called ``results.json``);
 - a folder of those: every run directory below it (any depth) and every results-like ``*.json`` directly in it.
 
-Each is validated against ``harness/results_schema.json`` and returned as a :class:`LoadedRun`. This is the only
+Each is validated against ``harness/results_schema.json`` and returned as a :class:`LoadedRun`, whose ``state`` says
+how the run stands: its ``status``, except that a ``running`` run whose directory's lock is free (its process was
+killed before it could say so) is ``interrupted`` (:func:`~lh_bench.harness.run_lock.lock_holder`). This is the only
 module of the reports that touches the file system for reading; everything downstream works on dicts.
 """
 
@@ -19,9 +21,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import jsonschema
-import yaml
 
 from lh_bench.errors import LhBenchError
+from lh_bench.yaml_io import YamlError, load_yaml_file
 
 RESULTS = "results.json"
 MANIFEST = "manifest.json"
@@ -30,12 +32,35 @@ SPEC = "spec.yaml"
 
 @dataclass
 class LoadedRun:
-    """One ``results.json`` and what was found beside it (``manifest`` / ``spec``: {} when absent)."""
+    """One ``results.json`` and what was found beside it (``manifest`` / ``spec``: {} when absent). ``state``:
+    ``complete``, ``running`` (``holder``: the PID of the process running it), ``failed`` or ``interrupted``."""
 
     path: Path
     results: dict
     manifest: dict = field(default_factory=dict)
     spec: dict = field(default_factory=dict)
+    state: str = "complete"
+    holder: int | None = None
+
+    def note(self) -> str | None:
+        """A line for a run that is not complete, else None."""
+        if self.state == "complete":
+            return None
+        if self.state == "running":
+            return f"{self.path}: still running (PID {self.holder}); its unfinished seeds are left out"
+        why = (self.results.get("error") or {}).get("message")
+        how = f" ({why})" if why else " (its process ended before it finished)"
+        return f"{self.path}: {self.state}{how}; continue it with lh-bench run ... --resume"
+
+
+def run_state(path: Path, results: dict) -> tuple[str, int | None]:
+    """(state, holder PID) of a results file (see the module docstring)."""
+    from lh_bench.harness.run_lock import run_state as state_of
+
+    if path.name != RESULTS:
+        status = results.get("status", "complete")
+        return ("interrupted" if status == "running" else status), None
+    return state_of(path.parent, results)
 
 
 def _read_json(path: Path) -> dict:
@@ -45,6 +70,8 @@ def _read_json(path: Path) -> dict:
         raise LhBenchError(f"{path}: cannot read ({exc.__class__.__name__}: {exc})", 2) from None
     except json.JSONDecodeError as exc:
         raise LhBenchError(f"{path}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})", 2) from None
+    except RecursionError:
+        raise LhBenchError(f"{path}: not valid results (JSON nested too deeply)", 2) from None
 
 
 def _read_side(folder: Path) -> tuple[dict, dict]:
@@ -52,12 +79,12 @@ def _read_side(folder: Path) -> tuple[dict, dict]:
     if (folder / MANIFEST).is_file():
         try:
             manifest = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
-        except (OSError, ValueError):
+        except (OSError, ValueError, RecursionError):
             manifest = {}
     if (folder / SPEC).is_file():
         try:
-            spec = yaml.safe_load((folder / SPEC).read_text(encoding="utf-8")) or {}
-        except (OSError, yaml.YAMLError):
+            spec = load_yaml_file(folder / SPEC) or {}
+        except YamlError:
             spec = {}
     return (manifest if isinstance(manifest, dict) else {}), (spec if isinstance(spec, dict) else {})
 
@@ -74,13 +101,14 @@ def load_results_file(path: str | Path) -> LoadedRun:
         where = "/".join(str(p) for p in exc.absolute_path) or "<root>"
         raise LhBenchError(f"{path}: not a valid results.json ({where}: {exc.message})", 2) from None
     manifest, spec = _read_side(path.parent) if path.name == RESULTS else ({}, {})
-    return LoadedRun(path=path, results=results, manifest=manifest, spec=spec)
+    state, holder = run_state(path, results)
+    return LoadedRun(path=path, results=results, manifest=manifest, spec=spec, state=state, holder=holder)
 
 
 def _looks_like_results(path: Path) -> bool:
     try:
         d = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+    except (OSError, ValueError, RecursionError):
         return False
     return isinstance(d, dict) and "per_seed" in d and "aggregate" in d
 

@@ -70,8 +70,11 @@ def run(args: argparse.Namespace) -> int:
         raise LhBenchError(f"--k must be >= 0, got {args.k}", 2)
     default, per = parse_tolerance(args.tolerance)
     tol = Tolerance(DEFAULT_ABS_TOL if default is None else default, args.k, per)
-    new = group_runs(load_sources([args.new]))
-    base = group_runs(load_sources([args.baseline]))
+    new_runs, base_runs = load_sources([args.new]), load_sources([args.baseline])
+    for loaded in new_runs + base_runs:
+        if loaded.note():
+            print(f"lh-bench: note: {loaded.note()}", file=sys.stderr)
+    new, base = group_runs(new_runs), group_runs(base_runs)
     cmp = compare_groups(new, base, args.metrics, tol, two_sided=args.two_sided, exact=args.exact,
                          exact_tol=args.exact_tol)  # fmt: skip
     sys.stdout.write(render_comparison(cmp, "failures" if args.failures_only else "all"))

@@ -67,7 +67,11 @@ def run(args: argparse.Namespace) -> int:
         raise LhBenchError(f"--smooth must be >= 1, got {args.smooth}", 2)
     which = _tables(args.tables)
     fmt = args.format or (SUFFIX_FORMATS.get(Path(args.out).suffix.lower(), "md") if args.out else "md")
-    groups = group_runs(load_sources(args.runs))
+    runs = load_sources(args.runs)
+    for loaded in runs:
+        if loaded.note():
+            print(f"lh-bench: note: {loaded.note()}", file=sys.stderr)
+    groups = group_runs(runs)
     for g in groups:
         if g.incomplete:
             print(

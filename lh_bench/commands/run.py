@@ -1,9 +1,13 @@
 """``lh-bench run TASK.yaml --agent MODULE:CLASS``: continual training of a learner on a task spec.
 
 Writes a run directory (:mod:`lh_bench.harness.run_dir`): resolved spec, manifest, events, checkpoints and
-``results.json``. ``--resume`` continues a run that was stopped at any moment (even ``kill -9``) from its last
-checkpoint and ends with the same results as an uninterrupted run. A learner that misbehaves stops the run with
-one line naming the agent, the task and the step (exit code 1); the directory stays resumable.
+``results.json``. Before anything is written, everything that can be checked is (the task, the code it names,
+the budget's loops and memory, the device, every agent built once: :mod:`lh_bench.harness.preflight`); a
+non-empty folder that is not a run is never written to; a run directory is locked while a process works in it
+(:mod:`lh_bench.harness.run_session`). ``--resume`` continues a run that was stopped at any moment (even
+``kill -9``) from its last checkpoint and ends with the same results as an uninterrupted run. Every failure is
+one line with an exit code of :mod:`lh_bench.exit_codes`; after the directory exists it says the run is
+resumable, and ``results.json`` says ``failed`` or ``interrupted``.
 """
 
 from __future__ import annotations
@@ -22,7 +26,8 @@ def register(subparsers) -> None:
         help="continual training of a learner on a task",
         description="Train a learner continually with the task's partners (one task each, in order), evaluating "
         "zero-shot and few-shot against every partner and the learner's initial self, and the held-out agents at "
-        "the end of each task. Exit 0 on success, 1 when an agent misbehaves, 2 on bad input.",
+        "the end of each task. Exit 0 on success, 1 when an agent misbehaves, 2 on bad input, 3 when the machine "
+        "cannot (disk, memory, device); see docs/errors.md.",
     )
     p.add_argument("task", metavar="TASK.yaml", help="task spec file")
     p.add_argument("--agent", required=True, metavar="MODULE:CLASS", help="the learner (MODULE:CLASS or FILE.py:CLASS)")
@@ -36,8 +41,13 @@ def register(subparsers) -> None:
         type=float,
         default=None,
         metavar="S",
-        help="fail any single call into the learner that takes over S seconds",
+        help="fail any single call into user code (the learner, its constructor, code partners) that takes over "
+        "S seconds; a call that ignores the limit is ended by a watchdog",
     )
+    p.add_argument(
+        "--allow-code", action="store_true",
+        help="run code (MODULE:CLASS or FILE.py:CLASS partners, held-out agents) that the task file names",
+    )  # fmt: skip
     p.add_argument(
         "--keep-checkpoints", default="task_ends", choices=("all", "task_ends", "last"),
         help="numbered checkpoints to keep: all, those at task ends plus the latest (default), or the latest",
@@ -46,43 +56,22 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def _known_agents():
-    """Accept MODULE:CLASS / FILE.py:CLASS agents and the pool's ids."""
-    from lh_bench.harness.pool import load_pool
-
-    ids = frozenset(load_pool().ids)
-    return lambda agent: ":" in agent or agent in ids
-
-
 def run(args: argparse.Namespace) -> int:
+    from lh_bench.exit_codes import Terminated, classify
+    from lh_bench.harness import preflight, watchdog
     from lh_bench.harness.continual import ContinualHarness, RunSettings
-    from lh_bench.harness.play import AgentError
-    from lh_bench.harness.run_dir import RunDir, build_manifest
-    from lh_bench.harness.task_spec import load_task
+    from lh_bench.harness.run_dir import build_manifest
+    from lh_bench.harness.run_session import RESUMABLE, RunSession
 
-    if args.seed is not None and args.seed < 0:
-        raise LhBenchError(f"--seed must be >= 0, got {args.seed}", 2)
-    if args.timeout is not None and not args.timeout > 0:
-        raise LhBenchError(f"--timeout must be > 0 seconds, got {args.timeout}", 2)
-    spec = load_task(args.task, known_agents=_known_agents())
+    preflight.check_arguments(args.seed, args.timeout)
+    spec = preflight.load_checked_task(args.task, args.allow_code, args.agent)
     budget = spec.budget(args.budget)
     seeds = [args.seed] if args.seed is not None else list(spec.seeds.train[: budget.runs])
     out = Path(args.out) if args.out else Path("runs") / f"{spec.id}-{budget.name}-{'-'.join(map(str, seeds))}"
-    run_dir = RunDir(out)
-    resolved = spec.resolved()
     identity = {"task": spec.id, "agent": args.agent, "budget": budget.name, "seeds": seeds}
-    if args.resume:
-        manifest = run_dir.open()
-        stored = {k: manifest.get(k) for k in identity}
-        if stored != identity or run_dir.read_spec() != resolved:
-            diff = [k for k in identity if stored[k] != identity[k]] or ["the resolved task spec"]
-            raise LhBenchError(f"{out}: --resume with a different {', '.join(diff)} than the run it holds", 2)
-        manifest["resumes"].append({"time": time.time(), "command_line": list(sys.argv)})
-        run_dir.write_manifest(manifest)
-    else:
-        if run_dir.exists():
-            raise LhBenchError(f"{out} already holds a run; add --resume to continue it or choose another --out", 2)
-        manifest = build_manifest(
+
+    def manifest() -> dict:
+        return build_manifest(
             **identity,
             task_file=str(Path(args.task).resolve()),
             task_sha256=spec.source_sha256,
@@ -91,21 +80,33 @@ def run(args: argparse.Namespace) -> int:
             timeout=args.timeout,
             created=time.time(),
         )
-        run_dir.create(resolved, manifest)
-    settings = RunSettings(
-        spec=spec, budget=budget, agent=args.agent, seeds=seeds, device=args.device, timeout=args.timeout,
-        keep_checkpoints=args.keep_checkpoints,
-    )  # fmt: skip
-    progress = None if args.quiet else Progress(len(seeds), len(spec.partners), budget.epochs_per_task)
-    harness = ContinualHarness(settings, run_dir, on_event=progress)
-    try:
-        results = harness.run(resume=args.resume)
-    except AgentError as exc:
-        run_dir.events.append({"event": "error", "message": str(exc), "time": round(time.time(), 3)})
-        raise LhBenchError(f"{exc} (run directory {out} is resumable with --resume)", exc.exit_code) from exc
-    finally:
-        if progress:
-            progress.close()
+
+    session = RunSession(out, args.resume, identity, spec.resolved(), manifest)
+    session.precheck()
+    with watchdog.installed(args.timeout, session.watchdog_expired) as dog:
+        preflight.check_device(args.device)
+        preflight.check_memory(spec, budget)
+        preflight.check_agents(spec, budget, args.agent, seeds[0], args.device, args.timeout)
+        settings = RunSettings(
+            spec=spec, budget=budget, agent=args.agent, seeds=seeds, device=args.device, timeout=args.timeout,
+            keep_checkpoints=args.keep_checkpoints,
+        )  # fmt: skip
+        progress = None
+        try:
+            with session as run_dir:
+                if dog is not None:
+                    dog.set_run_dir(out)
+                progress = None if args.quiet else Progress(len(seeds), len(spec.partners), budget.epochs_per_task)
+                harness = ContinualHarness(settings, run_dir, on_event=progress)
+                results = harness.run(resume=session.resume)
+        except (Exception, KeyboardInterrupt, Terminated) as exc:
+            if not session.opened:
+                raise
+            code, line = classify(exc)
+            raise LhBenchError(f"{line} {RESUMABLE.format(out)}", code) from exc
+        finally:
+            if progress:
+                progress.close()
     print(summary(results, run_dir.results_path))
     return 0
 

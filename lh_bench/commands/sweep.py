@@ -26,6 +26,8 @@ def register(subparsers) -> None:
     p.add_argument("--out", default=None, metavar="DIR", help="sweep directory (default sweeps/<file stem>)")
     add_executor_arguments(p)
     p.add_argument("--dry-run", action="store_true", help="list the cells and their status; run nothing")
+    p.add_argument("--allow-code", action="store_true",
+                   help="run learners and partners given as code that is not lh-bench's own")  # fmt: skip
     p.add_argument("--quiet", action="store_true", help="no per-cell lines on stderr")
     p.set_defaults(func=run)
 
@@ -35,8 +37,12 @@ def run(args) -> int:
 
     from lh_bench.harness import sweep as sw
     from lh_bench.harness.executor import executor_from_args
+    from lh_bench.harness.task_spec import TaskSpecError
 
     spec = sw.load_sweep(args.sweep)
+    problems = sw.code_problems(spec, args.allow_code)
+    if problems:
+        raise TaskSpecError(problems)
     out = Path(args.out) if args.out else Path("sweeps") / Path(args.sweep).stem
     cells = sw.expand(spec, out)
     if args.dry_run:

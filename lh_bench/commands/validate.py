@@ -1,7 +1,9 @@
 """``lh-bench validate TASK.yaml...``: check task specs (see :mod:`lh_bench.harness.task_spec`).
 
 Every error goes to stderr as one ``FILE: FIELD.PATH: message`` line; exit 2 if there is any, else
-``ok: N task(s) valid`` on stdout and exit 0. Agent ids are checked against the shipped pool.
+``ok: N task(s) valid`` on stdout and exit 0. Agent ids are checked against the shipped pool; a partner or held-out
+agent given as code (``MODULE:CLASS``, ``FILE.py:CLASS``) is accepted only with ``--allow-code``, and budgets must
+stay within the loop bounds: the checks of ``lh-bench run`` (:func:`lh_bench.harness.preflight.load_checked_task`).
 """
 
 from __future__ import annotations
@@ -9,28 +11,37 @@ from __future__ import annotations
 import argparse
 import sys
 
+from lh_bench.errors import LhBenchError
+
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "validate",
         help="validate task spec YAML files",
-        description="Validate task specs: schema, agent ids, partner derivation, paths and budgets. "
-        "Prints every error as 'FILE: FIELD.PATH: message' and exits 2 if any, else 0.",
+        description="Validate task specs: schema, agent ids, partner derivation, paths, budgets and the code they "
+        "name, exactly as 'lh-bench run' does. Prints every error as 'FILE: FIELD.PATH: message' and exits 2 if "
+        "any, else 0.",
     )
     parser.add_argument("tasks", nargs="+", metavar="TASK.yaml", help="task spec file(s)")
+    parser.add_argument("--allow-code", action="store_true", help="accept partners / held-out agents given as code")
     parser.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from lh_bench.harness.task_spec import ROOT, resolve_known_agents, validate_task_file
+    from lh_bench.harness.preflight import load_checked_task
+    from lh_bench.harness.task_spec import ROOT, TaskSpecError
 
     debug = bool(getattr(args, "debug", False))
-    known = resolve_known_agents(None)
     bad_files = 0
     for path in args.tasks:
         try:
-            errors = validate_task_file(path, known_agents=known)
+            load_checked_task(path, args.allow_code)
+            errors = []
+        except TaskSpecError as exc:
+            errors = exc.errors
+        except LhBenchError as exc:  # e.g. the pool manifest cannot be read
+            errors = [f"{path}: {ROOT}: {' '.join(str(exc).split())}"]
         except Exception as exc:  # never a traceback for a user's file, unless --debug
             if debug:
                 raise

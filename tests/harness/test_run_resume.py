@@ -84,7 +84,8 @@ def test_bad_learner_stops_with_one_line_and_stays_resumable(kind, reference, tm
     rd = RunDir(out)
     partial = rd.read_results()
     validate_results(partial)
-    assert partial["status"] == "running" and len(partial["per_seed"][0]["checkpoints"]) == 2
+    assert partial["status"] == "failed" and len(partial["per_seed"][0]["checkpoints"]) == 2
+    assert partial["error"]["exit_code"] == 1 and partial["error"]["message"] in err
     assert rd.events.read()[-1]["event"] == "error"
     if kind in ("raise", "hang"):  # the same learner, no longer broken, resumes to the uninterrupted results
         monkeypatch.setenv("LH_TEST_BREAK", "0")
