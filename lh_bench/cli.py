@@ -5,6 +5,9 @@ parser and sets ``func`` (called with the parsed namespace, returning an exit co
 ``argparse`` and the ground layer at module level, so that ``lh-bench --help`` loads no engine, torch or Numba;
 ``main`` imports and registers only the module of the command named on the command line (the top-level help
 comes from :data:`COMMAND_TABLE` alone).
+
+Every failure is one line on stderr, ``lh-bench: error: ...``, with an exit code of
+:mod:`lh_bench.exit_codes` (usage errors included); ``--debug`` adds the traceback.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ import traceback
 
 from . import __version__
 from .errors import LhBenchError
+from .exit_codes import BAD_INPUT, Terminated, classify
 
 #: every sub-command: its module (``lh_bench.commands.<module>``, whose ``register(subparsers)`` adds its parser;
 #: imported by :func:`command_module`) and its one-line help, listed here so that ``lh-bench --help`` needs none
@@ -37,6 +41,13 @@ COMMAND_TABLE = {
     "watch": ("watch", "play one game and write a step-through HTML page or a hanab.live JSON game"),
     "sweep": ("sweep", "run a grid of tasks x agents x seeds x budgets, resumable, locally or on Ray"),
 }
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (``lh-bench run: error: ...``), exit code 2."""
+
+    def error(self, message: str):
+        self.exit(BAD_INPUT, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n")
 
 
 def command_module(name: str):  # noqa: C901 - one explicit import per command (import-linter sees them)
@@ -77,7 +88,7 @@ def command_module(name: str):  # noqa: C901 - one explicit import per command (
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     """The full parser, or with ``only`` the parser in which just that sub-command is registered in full (the
     others appear with their help line, so the top-level help and the choices stay the same)."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="lh-bench",
         description="Lifelong Hanabi benchmark: engine, partner pool, continual-training harness and reports.",
     )
@@ -110,17 +121,18 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         code = args.func(args)
-    except LhBenchError as exc:
-        if args.debug:
-            traceback.print_exc()
-        print(f"lh-bench: error: {exc}", file=sys.stderr)
-        return exc.exit_code
-    except KeyboardInterrupt:
-        print("lh-bench: interrupted", file=sys.stderr)
-        return 130
     except BrokenPipeError:  # e.g. `lh-bench pool list | head`
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the flush at exit
         return 0
+    except (Exception, KeyboardInterrupt, Terminated) as exc:  # every failure: one line and its exit code
+        if args.debug:
+            if not isinstance(exc, LhBenchError):
+                raise  # --debug: an unexpected exception goes on, with its traceback
+            traceback.print_exc()
+        code, line = classify(exc)
+        print(f"lh-bench: {line}" if isinstance(exc, KeyboardInterrupt) else f"lh-bench: error: {line}",
+              file=sys.stderr)  # fmt: skip
+        return code
     return int(code or 0)
 
 
