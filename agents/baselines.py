@@ -167,7 +167,8 @@ class CLLearner(R2D2Agent):
 
     Constructor keywords (the harness passes those it has): ``seed``, ``budget`` (dict), ``config``
     (``GameConfig``), ``encoding`` (the spec's; ``sad_greedy`` gives a fresh network SAD inputs), ``device``,
-    ``initial`` (the task's learner), ``budget_name``; any other keyword is a :class:`CLConfig` field.
+    ``initial`` (the task's learner), ``budget_name``, ``partners`` (the task's partner ids); any other keyword
+    is a :class:`CLConfig` field.
     """
 
     METHOD = "naive"
@@ -183,12 +184,14 @@ class CLLearner(R2D2Agent):
         device: str = "cpu",
         initial: dict | None = None,
         budget_name: str | None = None,
+        partners: list[str] | tuple[str, ...] | None = None,
         **options: Any,
     ):
         budget = dict(budget or {})
         self.budget_name = str(budget_name or "paper")  # no name: the paper's values, no CPU preset
         self.cl: CLConfig = make_cl_config(self.budget_name, {"method": self.METHOD, **self.DEFAULTS}, options)
-        self.sizes = resolved_sizes(self.cl, budget)
+        self.partners = list(partners or [])  # the task's partner ids (MTL sizes its buffer by their number)
+        self.sizes = resolved_sizes(self.cl, budget, len(self.partners))
         self.base_batch = self.sizes["base_batch"]  # the batch of a few-shot copy and of ER / A-GEM's memory part
         game = config or GameConfig()
         start = resolve_initial(initial, game, device)

@@ -59,7 +59,7 @@ class CLConfig:
     fisher_batches: int = 1  # task_replay: minibatches of the task replay averaged into the Fisher
     # ----- multi-task
     mtl_batch_factor: int = 4  # 128 = 4 x 32
-    mtl_buffer_factor: int = 5  # 163,840 = 5 x 32,768
+    mtl_buffer_factor: int = 0  # 0: one task buffer per partner (the paper's 163,840 = 5 x 32,768)
     # ----- "stable" options
     dropout: float = 0.0  # on the outputs of the feed-forward trunk during updates only
     # ----- few-shot copies
@@ -83,8 +83,10 @@ class CLConfig:
             raise ValueError("dropout must be in [0, 1)")
         if self.lr <= 0 or self.initial_lr <= 0 or not 0 < self.lr_gamma <= 1:
             raise ValueError("need lr > 0, initial_lr > 0 and 0 < lr_gamma <= 1")
-        if min(self.mtl_batch_factor, self.mtl_buffer_factor, self.fisher_batches, self.few_shot_target_sync) < 1:
-            raise ValueError("mtl_batch_factor, mtl_buffer_factor, fisher_batches, few_shot_target_sync must be >= 1")
+        if min(self.mtl_batch_factor, self.fisher_batches, self.few_shot_target_sync) < 1 or self.mtl_buffer_factor < 0:
+            raise ValueError(
+                "mtl_batch_factor, fisher_batches, few_shot_target_sync must be >= 1, mtl_buffer_factor >= 0"
+            )
         if self.ewc_lambda < 0 or self.ewc_gamma < 0:
             raise ValueError("ewc_lambda and ewc_gamma must be >= 0")
 
@@ -138,8 +140,8 @@ def make_cl_config(budget_name: str, class_defaults: dict | None = None, options
     return CLConfig(**kw)
 
 
-def resolved_sizes(cl: CLConfig, budget: dict) -> dict[str, int]:
-    """The integer sizes one learner uses, from ``cl`` and the budget dict."""
+def resolved_sizes(cl: CLConfig, budget: dict, n_partners: int = 0) -> dict[str, int]:
+    """The integer sizes one learner uses, from ``cl``, the budget dict and the task's number of partners."""
     missing = [k for k in BUDGET_KEYS if budget.get(k) is None]
     if missing:
         raise ValueError(f"the budget lacks {', '.join(missing)} (pass a task budget, e.g. spec.budget('smoke'))")
@@ -149,7 +151,7 @@ def resolved_sizes(cl: CLConfig, budget: dict) -> dict[str, int]:
     burn_in = int(b["burn_in"])
     if cl.method == "mtl":
         batch *= cl.mtl_batch_factor
-        capacity *= cl.mtl_buffer_factor
+        capacity *= cl.mtl_buffer_factor or max(1, int(n_partners))
     per_task = int(b["epochs_per_task"]) * int(b["updates_per_epoch"])
     sync = int(cl.target_sync) if cl.target_sync > 0 else max(10, per_task // 10)
     return {

@@ -1,7 +1,8 @@
 """The paper's Table 1 and Table 2 built from run groups (pure: no I/O; :mod:`.render` turns them into text).
 
 **Table 1** (LLL benchmark): one row per (task, method, optimizer), the zero-shot and few-shot ``A_T`` and
-``F_T`` of the last checkpoint, /25 (0..1), mean ± half the 95% bootstrap CI over seeds. ``A_T`` is the final
+``F_T`` of the last checkpoint, /25 (0..1), then adaptation (mean over tasks) and SP retention (results.json's
+``adaptation.mean`` and ``sp_retention``), mean ± half the 95% bootstrap CI over seeds. ``A_T`` is the final
 average score ``A`` (mean over every partner, the paper's definition; ``a_metric="current"`` takes the score
 with the last partner instead, the number ``results/Continual_training.ipynb`` prints); ``F_T`` is the final
 forgetting ``F`` against the running maximum of the earlier tasks (the paper's code; ``forgetting=
@@ -149,6 +150,8 @@ def table1(
     for mode, head in (("zero_shot", "Zero-shot"), ("few_shot", "Few-shot")):
         cols.append(Column(f"{mode}.A_T", "A_T", head, UP, math=True, numeric=True))
         cols.append(Column(f"{mode}.F_T", "F_T", head, DOWN, math=True, numeric=True))
+    cols.append(Column("adaptation", "Adapt.", None, UP, numeric=True))
+    cols.append(Column("sp_retention", "SP ret.", None, UP, numeric=True))
     rows: list[Row] = []
     prev = None
     for g in groups:
@@ -161,6 +164,8 @@ def table1(
         for mode in ("zero_shot", "few_shot"):
             cells[f"{mode}.A_T"] = Num(final_stat(g, f"{mode}.{a_metric}"), digits)
             cells[f"{mode}.F_T"] = Num(final_stat(g, f"{mode}.{forgetting}"), digits)
+        cells["adaptation"] = Num(final_stat(g, "adaptation.mean"), digits)
+        cells["sp_retention"] = Num(final_stat(g, "sp_retention"), digits)
         meta = {"task": g.task, "budget": g.budget, "method": g.method, "optimizer": g.optimizer, "seeds": g.n}
         rows.append(Row(cells, meta, rule_above=_section(prev, g)))
         prev = g
@@ -175,8 +180,9 @@ def table1(
     f_text = "running maximum of earlier tasks" if forgetting == "F" else "end-of-task score"
     caption = (
         f"Benchmarking LLL methods on {tasks}: final {a_text} (A_T, higher is better) and forgetting "
-        f"(F_T, against the {f_text}; lower is better), zero-shot and few-shot, scores / 25; "
-        "mean ± half the 95% bootstrap CI over seeds."
+        f"(F_T, against the {f_text}; lower is better), zero-shot and few-shot, scores / 25; adaptation (the "
+        "share of the gap to each partner's self-play that its task closed, mean over tasks) and SP retention "
+        "(the learner's self-play after / before); mean ± half the 95% bootstrap CI over seeds."
     )
     return Table("table1", "Table 1: LLL benchmark", caption, cols, rows)
 

@@ -156,7 +156,7 @@ def test_ewc_stores_the_paper_fisher_and_penalises_moves_away_from_the_anchor(on
 
     from lh_bench.agents import baselines as bl
 
-    agent = make(bl.EWC, seed=4, ewc_online=online)
+    agent = make(bl.EWC, seed=4, ewc_online=online, fisher_source="task_replay")
     _fill(agent, seq_len=7, items=12)
     want = _fisher_of_next_batch(agent)
     agent.end_task(0, "a")
@@ -188,6 +188,27 @@ def test_ewc_stores_the_paper_fisher_and_penalises_moves_away_from_the_anchor(on
     else:
         torch.testing.assert_close(agent.fishers[1][name], f2[name])
         assert agent.penalty().item() > 0  # the first anchor is no longer where the parameters are
+
+
+def test_ewc_default_fisher_is_that_of_the_tasks_last_training_minibatch():
+    """fisher_source="last_batch" (the paper's code): end_task squares the loss gradient of the last update's
+    minibatch / batch size; a task without an update adds no Fisher term."""
+    import torch
+
+    from lh_bench.agents import baselines as bl
+
+    agent = make(bl.EWC, seed=5)
+    assert agent.cl.fisher_source == "last_batch"
+    _fill(agent, seq_len=7, items=12)
+    agent.end_task(0, "a")
+    assert agent.fishers == [] and agent.tasks_done == 0  # no update yet
+    agent.update()
+    want = _fisher_of_next_batch(agent)  # the batch the next update samples, on the weights it sees
+    agent.update()
+    agent.end_task(1, "b")
+    assert len(agent.fishers) == 1 and agent.tasks_done == 1
+    for n, f in want.items():
+        torch.testing.assert_close(agent.fishers[0][n], f)
 
 
 # ------------------------------------------------------------------------------------------ ER and memory
@@ -286,7 +307,7 @@ def test_paper_values_and_the_learning_rate_schedule():
     paper = {"epochs_per_task": 500, "updates_per_epoch": 200, "batch_size": 32, "replay_buffer_size": 32768,
              "burn_in": 10000, "episodic_memory_size": 32768, "few_shot_buffer_size": 10000,
              "few_shot_burn_in": 1000}  # fmt: skip
-    mtl = resolved_sizes(CLConfig(method="mtl"), paper)
+    mtl = resolved_sizes(CLConfig(method="mtl"), paper, n_partners=5)  # one task buffer per partner
     assert (mtl["batch_size"], mtl["replay_capacity"]) == (128, 163_840)
     agent = bl.ER(seed=0, budget=paper, budget_name="paper")
     assert agent.config.type == 2 and agent.config.hidden == 256 and agent.config.lr == 6.25e-5

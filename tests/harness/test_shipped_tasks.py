@@ -37,14 +37,22 @@ def test_partner_counts_and_no_overlap(specs):
         assert not {"legal-random", "flawed"} & set(partners + held)
 
 
-def test_hard_partners_are_further_from_the_learner_than_easy_ones(specs):
+def test_partners_start_in_the_band_and_hard_ones_are_mutually_incompatible(specs):
+    """The paper's definitions: every partner starts the learner at a moderate CP (the 3-12 band); hard partners
+    are much less compatible with each other than easy ones, at about the same CP with the learner."""
     cp = load_default_cp()
     S = (cp.mean + cp.mean.T) / 2
 
-    def mean_cp(spec):
+    def cps(spec):
         d = spec.resolved()
-        li = cp.ids.index(d["learner"])
-        return float(np.mean([S[li, cp.ids.index(p)] for p in d["partners"]]))
+        li, pi = cp.ids.index(d["learner"]), [cp.ids.index(p) for p in d["partners"]]
+        with_learner = S[li, pi]
+        between = [S[a, b] for k, a in enumerate(pi) for b in pi[k + 1 :]]
+        return with_learner, float(np.mean(between))
 
-    assert mean_cp(specs["hard"]) < mean_cp(specs["easy"]) - 5
-    assert mean_cp(specs["ten"]) <= mean_cp(specs["hard"]) + 1
+    for name, spec in specs.items():
+        with_learner, _ = cps(spec)
+        assert ((with_learner >= 3) & (with_learner < 12)).all(), name
+    (easy_l, easy_pp), (hard_l, hard_pp) = cps(specs["easy"]), cps(specs["hard"])
+    assert hard_pp < easy_pp - 5
+    assert abs(easy_l.mean() - hard_l.mean()) < 2

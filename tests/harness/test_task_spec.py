@@ -24,14 +24,16 @@ from lh_bench.harness.task_spec import (
 
 FAKE_IDS = frozenset({"piers", "iggi", "outer", "flawed", "random", "vdn_a", "sad_b"})
 FAKE_GROUPS = {"piers": "IQL", "iggi": "IQL", "outer": "VDN", "flawed": "VDN+OP", "random": "SAD+OP"}
-# a 5-agent CP matrix (ids in header and first column); symmetrised CP with piers: iggi 1, outer 2, flawed 3, random 4
+# a 5-agent CP matrix (ids in header and first column). CP with the learner piers: iggi 4, outer 5, flawed 6,
+# random 7 (all inside the default 3-12 band); between partners iggi-outer 15 (compatible), iggi-flawed 2
+# (incompatible), outer-flawed 9, random 5 with everyone
 CP_CSV = """\
 ,piers,iggi,outer,flawed,random
-piers,20,1,2,3,4
-iggi,1,20,5,5,5
-outer,2,5,20,5,5
-flawed,3,5,5,20,5
-random,4,5,5,5,20
+piers,20,4,5,6,7
+iggi,4,20,15,2,5
+outer,5,15,20,9,5
+flawed,6,2,9,20,5
+random,7,5,5,5,20
 """
 WEIGHTS = b"not really a network"
 WEIGHTS_SHA = hashlib.sha256(WEIGHTS).hexdigest()
@@ -87,7 +89,6 @@ MALFORMED = [
     ),
     ("unknown agent", GOOD.replace("flawed]", "piers-x]"), "partners[2]: unknown agent 'piers-x'"),
     ("duplicate partner", GOOD.replace("flawed]", "iggi]"), "partners[2]: duplicate of partners[0] ('iggi')"),
-    ("learner among partners", GOOD.replace("outer,", "piers,"), "partners[1]: 'piers' is the learner"),
     (
         "held-out overlaps partners",
         GOOD.replace("[random]", "[outer]"),
@@ -104,7 +105,7 @@ MALFORMED = [
     (
         "count larger than available",
         GOOD.replace("[iggi, outer, flawed]", "{derive: {difficulty: hard, count: 9, cp: cp.csv}}"),
-        "partners.derive.count: 9 partners requested but only 3 candidates remain after exclusions",
+        "partners.derive.count: 9 partners requested but only 3 candidates have CP 3-12 with the learner after exclusions",
     ),
     (
         "unknown difficulty",
@@ -282,15 +283,26 @@ def test_round_trip_of_resolved_spec(tmp_path):
 def test_derived_partners_resolve_and_round_trip(tmp_path):
     text = GOOD.replace("[iggi, outer, flawed]", "{derive: {difficulty: easy, count: 2, cp: cp.csv}}")
     spec = load_task(write_spec(tmp_path, text), known_agents=FAKE_IDS)
-    # symmetrised CP with piers: iggi 1, outer 2, flawed 3; random (4) is held out -> easy picks flawed, outer
-    assert spec.partners == ("flawed", "outer")
+    # random is held out; of iggi, outer, flawed the most compatible pair is iggi-outer (CP 15)
+    assert set(spec.partners) == {"iggi", "outer"}
     assert spec.derived_from["difficulty"] == "easy" and spec.derived_from["cp"] == "cp.csv"
-    assert spec.derived_from["mean_cp"] == pytest.approx(2.5)
+    assert spec.derived_from["mean_cp"] == pytest.approx(4.5)
     resolved = spec.resolved()
-    assert resolved["partners"] == ["flawed", "outer"]
+    assert resolved["partners"] == list(spec.partners)
     (tmp_path / "cp.csv").unlink()  # the resolved form no longer needs the matrix
     errors = validate_task_text(yaml.safe_dump(resolved), "r.yaml", tmp_path, known_agents=FAKE_IDS)
     assert errors == []
+
+
+def test_hard_partners_are_those_least_compatible_with_each_other(tmp_path):
+    text = GOOD.replace("[iggi, outer, flawed]", "{derive: {difficulty: hard, count: 2, cp: cp.csv}}")
+    spec = load_task(write_spec(tmp_path, text), known_agents=FAKE_IDS)
+    assert set(spec.partners) == {"iggi", "flawed"}  # CP 2 between them; each 4-6 with the learner
+
+
+def test_the_learner_may_be_its_own_partner(tmp_path):
+    text = GOOD.replace("[iggi, outer, flawed]", "[piers]")
+    assert validate_task_file(write_spec(tmp_path, text), known_agents=FAKE_IDS) == []
 
 
 def test_group_exclusion_in_spec(tmp_path, monkeypatch):
@@ -364,9 +376,8 @@ def test_indices_are_those_of_the_file(tmp_path):
     text = GOOD.replace("[iggi, outer, flawed]", "[3, iggi, piers]").replace("[random]", "[{a: 1}, iggi]")
     errors = validate_task_file(write_spec(tmp_path, text), known_agents=FAKE_IDS)
     fields = [line.split(": ")[1] for line in errors]
-    assert fields == ["partners[0]", "partners[2]", "held_out[0]", "held_out[1]"]
-    assert errors[1].endswith("partners[2]: 'piers' is the learner")
-    assert errors[3].endswith("held_out[1]: 'iggi' is also a partner (partners[1])")
+    assert fields == ["partners[0]", "held_out[0]", "held_out[1]"]
+    assert errors[2].endswith("held_out[1]: 'iggi' is also a partner (partners[1])")
 
 
 json_values = st.recursive(

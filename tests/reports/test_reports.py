@@ -187,7 +187,7 @@ def test_escaping_for_each_format():
     tables = [table1(group_runs(runs)), table2(group_runs(runs))]
     md = render(tables, "md")
     assert r"We&ird\_%Na$me\#\|\*\<x\>" in md
-    for section, n_cols in zip(md.split("### ")[1:], (7, 6)):
+    for section, n_cols in zip(md.split("### ")[1:], (9, 6)):
         rows = [ln for ln in section.splitlines() if ln.startswith("|")]
         assert len(rows) >= 3 and all(len(re.findall(r"(?<!\\)\|", ln)) == n_cols + 1 for ln in rows)
     tex = render(tables, "latex")
@@ -280,7 +280,7 @@ def _latex_structure_ok(tex: str) -> None:
         assert body.count(r"\toprule") == 1 and body.count(r"\bottomrule") == 1 and r"\midrule" in body
         assert body.index(r"\toprule") < body.index(r"\midrule") < body.index(r"\bottomrule")
     assert r"\usepackage{booktabs}" in tex
-    for body, n_cols in zip(re.findall(r"\\begin\{tabular\}\{([\w{}.]+)\}(.*?)\\end\{tabular\}", tex, re.S), (7, 6)):
+    for body, n_cols in zip(re.findall(r"\\begin\{tabular\}\{([\w{}.]+)\}(.*?)\\end\{tabular\}", tex, re.S), (9, 6)):
         spec, rows = body
         assert len(re.sub(r"\{[^}]*\}", "", spec)) == n_cols, spec
         for line in rows.splitlines():
