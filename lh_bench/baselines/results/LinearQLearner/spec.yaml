@@ -13,6 +13,7 @@ partners:
 - iggi
 held_out:
 - outer
+held_out_seen: []
 evaluation:
   eval_every: 1
   games: 16
@@ -21,6 +22,9 @@ evaluation:
   few_shot:
     enabled: true
     updates: 2
+protocol:
+  partner_experience: true
+  partner_exploration: true
 seeds:
   train:
   - 1
@@ -45,7 +49,7 @@ budgets:
     few_shot_buffer_size: 16
     few_shot_burn_in: 8
   small:
-    epochs_per_task: 20
+    epochs_per_task: 15
     updates_per_epoch: 50
     batch_size: 32
     replay_buffer_size: 8192
@@ -54,10 +58,10 @@ budgets:
     num_envs: 128
     runs: 1
     eval_every: 5
-    eval_games: 500
+    eval_games: 200
     few_shot_updates: 10
     few_shot_buffer_size: 2000
-    few_shot_burn_in: 200
+    few_shot_burn_in: 100
   paper:
     epochs_per_task: 500
     updates_per_epoch: 200
