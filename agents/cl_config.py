@@ -111,11 +111,14 @@ class CLConfig:
         return dataclasses.replace(self, **kw)
 
 
+#: The ``lite`` tier's learning rate (chosen on the validation task: docs/budgets.md)
+LITE_LR = 2.5e-4
 #: Overrides for the CPU budgets (applied before a class's own defaults and the constructor's options).
 _CPU = dict(target_sync=0, fresh_type=1, torch_threads=1, mtl_batch_factor=1, mtl_buffer_factor=1)
 CPU_PRESETS: dict[str, dict] = {
     "smoke": dict(_CPU, lr=1e-3, few_shot_lr=1e-3, fresh_hidden=32),
     "small": dict(_CPU, lr=5e-4, few_shot_lr=5e-4, fresh_hidden=128),
+    "lite": dict(_CPU, lr=LITE_LR, few_shot_lr=LITE_LR, fresh_hidden=128, mtl_batch_factor=4, mtl_buffer_factor=0),
 }
 
 #: The budget keys the learner reads (the harness passes the task's budget as a dict of these keys and more).

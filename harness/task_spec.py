@@ -70,7 +70,10 @@ DEFAULT_PROTOCOL = {"partner_experience": True, "partner_exploration": True}
 #: Budget presets. ``paper`` is the released scripts' (500 epochs x 200 updates per task, batch 32,
 #: 32,768-sequence buffer kept whole as episodic memory, 10k burn-in, 10 threads x 80 games, 5 runs; its evaluation
 #: keys come from ``evaluation``). ``smoke`` is sized for a CI run of about a minute, ``small`` for a laptop: with
-#: 5 partners the ER baseline takes about 11 CPU-minutes (21 min wall on 2 busy cores) and learns every task.
+#: 5 partners the ER baseline takes about 11 CPU-minutes (21 min wall on 2 busy cores). ``lite`` is the CPU tier
+#: of the paper's protocol (docs/budgets.md): 600 updates per task, an evaluation after the first and the last
+#: epoch of every task with 1,000 games per pair, the paper's few-shot protocol (a fresh buffer of 1,000
+#: sequences from 500 games, 50 updates), 5 runs.
 DEFAULT_BUDGETS = {
     "smoke": {
         "epochs_per_task": 2,
@@ -101,6 +104,21 @@ DEFAULT_BUDGETS = {
         "few_shot_updates": 10,
         "few_shot_buffer_size": 2000,
         "few_shot_burn_in": 100,
+    },
+    "lite": {
+        "epochs_per_task": 20,
+        "updates_per_epoch": 30,
+        "batch_size": 32,
+        "replay_buffer_size": 8192,
+        "burn_in": 1000,
+        "episodic_memory_size": 2048,
+        "num_envs": 128,
+        "runs": 5,
+        "eval_every": 20,
+        "eval_games": 1000,
+        "few_shot_updates": 50,
+        "few_shot_buffer_size": 1000,
+        "few_shot_burn_in": 500,
     },
     "paper": {
         "epochs_per_task": 500,

@@ -31,7 +31,7 @@ def register(subparsers) -> None:
     )
     p.add_argument("task", metavar="TASK.yaml", help="task spec file")
     p.add_argument("--agent", required=True, metavar="MODULE:CLASS", help="the learner (MODULE:CLASS or FILE.py:CLASS)")
-    p.add_argument("--budget", default="smoke", choices=("smoke", "small", "paper"), help="compute preset (smoke)")
+    p.add_argument("--budget", default="smoke", choices=("smoke", "small", "lite", "paper"), help="compute preset (smoke)")
     p.add_argument("--seed", type=int, default=None, help="run this training seed only (default: the budget's runs)")
     p.add_argument("--out", default=None, metavar="DIR", help="run directory (default runs/TASK-BUDGET-SEEDS)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
@@ -136,7 +136,31 @@ def summary(results: dict, path: Path) -> str:
         f"GIS {show('gis.intended')}  SP {show('learner_cp.before.sp')} -> {show('learner_cp.after.sp')}  "
         f"Inter-CP {show('learner_cp.before.inter_cp')} -> {show('learner_cp.after.inter_cp')}"
     )
+    lines += partner_lines(results)
     return "\n".join(lines)
+
+
+def partner_lines(results: dict) -> list[str]:
+    """The learner's zero-shot score (points, mean over complete seeds) with each partner: before training, at the
+    end of that partner's task and after the last task, beside the partner's own self-play."""
+    seeds = [r for r in results.get("per_seed", []) if r.get("complete") and r.get("adaptation")]
+    if not seeds:
+        return []
+    partners = list(results["partners"])
+
+    def mean(values: list) -> str:
+        vals = [v for v in values if v is not None]
+        return f"{sum(vals) / len(vals):6.2f}" if vals else "     -"
+
+    width = max(len("partner"), *(len(p) for p in partners))
+    out = [f"{'partner':<{width}}  before  end of task  after all  partner SP"]
+    for k, pid in enumerate(partners):
+        before = [r["adaptation"]["before"][k] for r in seeds]
+        end = [r["adaptation"]["end_of_task"][k] for r in seeds]
+        after = [r["zero_shot"]["mean"][-1][k] if r["zero_shot"]["mean"] else None for r in seeds]
+        sp = [r["adaptation"]["partner_sp"][k] for r in seeds]
+        out.append(f"{pid:<{width}}  {mean(before)}  {mean(end)}       {mean(after)}     {mean(sp)}")
+    return out
 
 
 class Progress:

@@ -321,3 +321,19 @@ def test_each_policy_gets_its_own_encoding(encoding, dim, dtype):
     assert res["scores"].shape == (8,)
     if encoding == "sad_greedy":
         assert pol.greedy_seen > 0
+
+
+def test_run_summary_shows_each_partner_before_and_after(base_run):
+    from lh_bench.commands.run import partner_lines
+
+    results, _ = base_run
+    lines = partner_lines(results)
+    (seed,) = results["per_seed"]
+    assert lines[0].split() == ["partner", "before", "end", "of", "task", "after", "all", "partner", "SP"]
+    for k, (pid, line) in enumerate(zip(results["partners"], lines[1:], strict=True)):
+        before, end, after, sp = (float(v) for v in line.split()[1:])
+        assert line.split()[0] == pid
+        assert before == pytest.approx(seed["before"]["mean"][k], abs=0.005)
+        assert after == pytest.approx(seed["zero_shot"]["mean"][-1][k], abs=0.005)
+        assert end == pytest.approx(seed["adaptation"]["end_of_task"][k], abs=0.005)
+        assert sp == pytest.approx(seed["adaptation"]["partner_sp"][k], abs=0.005)
