@@ -85,7 +85,7 @@ MALFORMED = [
     (
         "unknown budget preset",
         GOOD + "budgets: {huge: {}}\n",
-        "budgets.huge: unknown key (allowed: smoke, small, paper)",
+        "budgets.huge: unknown key (allowed: smoke, small, lite, paper)",
     ),
     ("unknown agent", GOOD.replace("flawed]", "piers-x]"), "partners[2]: unknown agent 'piers-x'"),
     ("duplicate partner", GOOD.replace("flawed]", "iggi]"), "partners[2]: duplicate of partners[0] ('iggi')"),
