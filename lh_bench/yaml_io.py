@@ -134,7 +134,7 @@ def parse_yaml_text(text: str, label: str = "<text>", limits: Limits = DEFAULT_L
         node = loader.get_single_node()
         data = loader.construct_document(node) if node is not None else None
     except _LimitExceeded as exc:
-        raise YamlError(label, f"refusing YAML {exc.problem}", exc.line, exc.column) from None
+        raise YamlError(label, f"refusing YAML: {exc.problem}", exc.line, exc.column) from None
     except yaml.YAMLError as exc:
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise YamlError(label, f"YAML syntax error: {problem}", *_mark_of(exc)) from None

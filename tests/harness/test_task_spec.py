@@ -395,3 +395,12 @@ def test_any_value_anywhere_gives_lines_not_exceptions(tmp_path, key, value):
     errors = validate_task_text(yaml.safe_dump(data), "t.yaml", tmp_path, known_agents=FAKE_IDS)
     for line in errors:
         assert line.startswith("t.yaml: ") and len(line.split(": ", 2)) == 3 and "\n" not in line, line
+
+
+def test_every_budget_preset_is_a_results_budget_name():
+    import json
+
+    from lh_bench.harness.task_spec import BUDGET_NAMES
+
+    schema = json.loads((Path(task_spec.__file__).parent / "results_schema.json").read_text())
+    assert schema["properties"]["budget"]["properties"]["name"]["enum"] == list(BUDGET_NAMES)
