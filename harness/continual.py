@@ -133,7 +133,37 @@ def learner_factory(
             )
         return obj
 
+    make.takes_initial = "initial" in accepted_keywords(agent, {"initial": None})
     return make
+
+
+def learner_start(
+    learner: Any, takes_initial: bool | None, task_learner: str | None, task_encoding: str | None = None
+) -> dict:
+    """Where the learner started, as the run manifest records it (``learner_init`` by seed).
+
+    The learner's own ``init_info`` (a JSON-able mapping, optional) with ``class`` (its class name) and
+    ``initial_loaded``: true only when it says it loaded the task's learner (``source`` "pool" or "weights", as
+    the baselines do). A constructor that takes no ``initial`` keyword ignored the task's learner: ``initial``
+    is then "ignored" and ``note`` says so; one that takes it but has no ``init_info`` is "not reported".
+    ``encoding`` is the one the learner plays in; ``encoding_note`` says when it is not the task's."""
+    info = getattr(learner, "init_info", None)
+    out = json_safe(dict(info)) if isinstance(info, Mapping) else {}
+    out.setdefault("class", type(learner).__name__)
+    out["encoding"] = getattr(learner, "encoding", None)
+    if task_encoding is not None and out["encoding"] != task_encoding:
+        out["encoding_note"] = (f"the learner plays in encoding {out['encoding']!r}, not the task's "
+                                f"{task_encoding!r}")  # fmt: skip
+    if takes_initial is False:
+        out["initial"] = "ignored"
+        if task_learner:
+            out["note"] = (f"the learner's constructor takes no 'initial': it did not start from the task's learner "
+                           f"{task_learner!r}")  # fmt: skip
+    elif not isinstance(info, Mapping):
+        out["initial"] = "not reported"
+        out["note"] = "the learner takes 'initial' but has no init_info saying whether it loaded those weights"
+    out["initial_loaded"] = takes_initial is not False and out.get("source") in ("pool", "weights")
+    return out
 
 
 def initial_learner(learner_id: str | None, weights: Any = None, sha256: str | None = None) -> dict:
@@ -487,12 +517,10 @@ class ContinualHarness:
 
     # -------------------------------------------------------------- helpers
     def _record_learner_init(self, seed: int) -> None:
-        """The learner's optional ``init_info`` (a JSON-able dict, e.g. where its weights came from) goes into
-        the events log and the run manifest (``learner_init`` by seed)."""
-        info = getattr(self.learner, "init_info", None)
-        if not isinstance(info, Mapping):
-            return
-        info = json_safe(dict(info))
+        """Where the learner started (:func:`learner_start`: its optional ``init_info``, its class, whether it took
+        and loaded ``initial``) goes into the events log and the run manifest (``learner_init`` by seed)."""
+        takes = getattr(self.make_learner, "takes_initial", None)
+        info = learner_start(self.learner, takes, self.spec.learner.id, self.spec.encoding)
         self._event({"event": "learner_init", "info": info})
         if self.dir.manifest_path.exists():
             manifest = self.dir.read_manifest()

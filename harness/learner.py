@@ -20,8 +20,12 @@ and dicts only (it is written with ``torch.save`` and read back with ``weights_o
 
 Optional, read by the harness when present (:class:`LearnerHooks`): ``multi_task = True`` (train with every
 partner in every epoch, the MTL baseline), ``begin_few_shot(agent_id)`` (called on a few-shot copy before its
-burn-in, e.g. to start a fresh buffer) and ``init_info`` (a JSON-able dict saying where the learner's weights
-came from; written to the run manifest).
+burn-in, e.g. to start a fresh buffer), ``observe_partner(...)`` (the partner seat's step, with the task's
+``protocol.partner_experience``), ``greedy_action()`` (for ``sad_greedy`` partners) and ``init_info`` (a
+JSON-able dict saying where the learner's weights came from; written to the run manifest).
+
+The constructor is called with the keywords of :data:`CONSTRUCTOR_KEYWORDS` that it accepts (all of them with
+``**kwargs``); docs/learners.md describes each.
 """
 
 from __future__ import annotations
@@ -72,14 +76,38 @@ class Learner(Policy, Protocol):
 LEARNER_METHODS = ("set_mode", "observe", "train", "begin_task", "end_task", "state_dict", "load_state_dict")
 
 
+#: The keywords the harness offers a learner's constructor (it passes those the signature names).
+CONSTRUCTOR_KEYWORDS = ("seed", "budget", "budget_name", "config", "encoding", "device", "initial", "partners")
+
+
 class LearnerHooks(Protocol):
     """The optional parts of a learner (see the module docstring); a learner may have any of them."""
 
+    #: True: every epoch trains with every partner (the MTL baseline); warm-up plays every partner once.
     multi_task: bool
+    #: Where the learner's weights came from (``source``: "pool", "weights" or "fresh", ...); in the manifest.
     init_info: Mapping[str, Any]
 
     def begin_few_shot(self, agent_id: str) -> None:
         """This copy of the learner is about to be fine-tuned few-shot with ``agent_id``."""
+
+    def observe_partner(
+        self,
+        obs: np.ndarray,
+        legal: np.ndarray,
+        action: np.ndarray,
+        reward: np.ndarray,
+        done: np.ndarray,
+        first: np.ndarray,
+    ) -> None:
+        """The partner seat's step, in the learner's encoding (only with ``protocol.partner_experience``)."""
+
+    def greedy_action(self) -> np.ndarray:
+        """int[B]: the greedy action of the last ``act`` (read when a ``sad_greedy`` policy plays with it)."""
+
+
+#: The names of the optional hooks (:class:`LearnerHooks`).
+LEARNER_HOOKS = ("multi_task", "init_info", "begin_few_shot", "observe_partner", "greedy_action")
 
 
 def is_multi_task(learner: Any) -> bool:

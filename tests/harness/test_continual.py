@@ -321,3 +321,34 @@ def test_each_policy_gets_its_own_encoding(encoding, dim, dtype):
     assert res["scores"].shape == (8,)
     if encoding == "sad_greedy":
         assert pol.greedy_seen > 0
+
+
+# ------------------------------------------------------------------------------------------ constructing a learner
+class _KwargsLearner(LinearQLearner):
+    """Records the keywords the harness offers (``**kwargs``: it gets them all)."""
+
+    seen: dict = {}
+
+    def __init__(self, **kwargs):
+        type(self).seen = dict(kwargs)
+        super().__init__(seed=kwargs["seed"], budget=kwargs["budget"], config=kwargs["config"])
+
+
+def test_the_factory_offers_exactly_the_documented_keywords(tmp_path):
+    from lh_bench.harness.continual import learner_factory, learner_start
+    from lh_bench.harness.learner import CONSTRUCTOR_KEYWORDS
+
+    spec = load_task(write_task(tmp_path / "t.yaml"), known_agents=lambda a: True)
+    make = learner_factory(f"{__file__}:_KwargsLearner", spec, spec.budget("smoke"), "cpu")
+    learner = make(5)
+    seen = type(learner).seen  # the class of the file's own module, imported by the factory
+    assert sorted(seen) == sorted(CONSTRUCTOR_KEYWORDS)
+    assert seen["seed"] == 5 and seen["encoding"] == "hle"
+    assert make.takes_initial is True  # **kwargs takes it
+    rec = learner_start(learner, make.takes_initial, spec.learner.id, "sad")
+    assert rec["class"] == "_KwargsLearner" and rec["initial"] == "not reported" and not rec["initial_loaded"]
+    assert "'hle', not the task's 'sad'" in rec["encoding_note"]
+    lq = learner_factory(LEARNER, spec, spec.budget("smoke"), "cpu")
+    assert lq.takes_initial is False  # LinearQLearner(seed, budget, config, ...)
+    rec = learner_start(lq(1), lq.takes_initial, "legal-random", "hle")
+    assert rec["initial"] == "ignored" and "'legal-random'" in rec["note"] and "encoding_note" not in rec
