@@ -742,9 +742,10 @@ class _Checker:
                 if values[small] > values[big]:
                     self.error(where + (small,), f"{values[small]} exceeds {big} ({values[big]})")
             if values["runs"] > len(seeds.train):
+                origin = "" if name in given else f" (the default preset: the file sets no budgets.{name})"
                 self.error(
                     ("seeds", "train"),
-                    f"lists {len(seeds.train)} seed(s) but budget {name!r} has {values['runs']} runs",
+                    f"lists {len(seeds.train)} seed(s) but budget {name!r}{origin} has {values['runs']} runs",
                 )
             out[name] = Budget(name=name, **{k: int(values[k]) for k in BUDGET_KEYS})
         return out
@@ -858,6 +859,31 @@ def _load(path: str | Path, known_agents: KnownAgents) -> tuple[list[str], TaskS
         object.__setattr__(spec, "path", Path(path).resolve())
         object.__setattr__(spec, "source_sha256", hashlib.sha256(text.encode("utf-8")).hexdigest())
     return errors, spec
+
+
+def shipped_tasks() -> dict[str, Path]:
+    """Name -> file of every task spec shipped with the package (``lh_bench.tasks``, the repository's ``tasks/``),
+    by name: ``hard`` is ``tasks/hard.yaml``."""
+    root = resources.files("lh_bench.tasks")
+    files = sorted((e for e in root.iterdir() if e.name.endswith(".yaml")), key=lambda e: e.name)
+    return {e.name[: -len(".yaml")]: Path(os.fspath(e)) for e in files}
+
+
+def find_task(name: str | Path) -> Path:
+    """The task file ``name`` names: the file itself when it exists; else, when ``name`` is ``NAME``,
+    ``NAME.yaml`` or ``tasks/NAME.yaml``, the shipped task ``NAME`` (:func:`shipped_tasks`), from any directory.
+    A name of that form that is neither raises :class:`TaskSpecError` (one line naming it and the shipped names);
+    any other path is returned as it is (its reader says the file is not found)."""
+    path = Path(name)
+    if path.exists() or path.parent not in (Path("."), Path("tasks")):
+        return path
+    shipped = shipped_tasks()
+    stem = path.name[: -len(".yaml")] if path.name.endswith(".yaml") else path.name
+    if stem in shipped:
+        return shipped[stem]
+    names = ", ".join(shipped) or "none"
+    raise TaskSpecError([f"{os.fspath(name)}: {ROOT}: file not found, and no shipped task of that name (shipped: "
+                         f"{names}; lh-bench tasks list)"])  # fmt: skip
 
 
 def validate_task_file(path: str | Path, known_agents: KnownAgents = None) -> list[str]:

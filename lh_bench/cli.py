@@ -30,7 +30,7 @@ COMMAND_TABLE = {
     "bench": ("bench", "measure speed (engine vs HLE; R2D2 training)"),
     "verify": ("verify", "differential checks (the engine against HLE)"),
     "validate": ("validate", "validate task spec YAML files"),
-    "tasks": ("tasks", "make task specs"),
+    "tasks": ("tasks", "make and list task specs"),
     "pool": ("pool", "the partner pool: list, show, cp, stats, heatmap, manifest, train"),
     "rule-agents": ("rule_agents", "the rule-based partners: list, selfplay, crossplay, bench"),
     "run": ("run", "continual training of a learner on a task"),

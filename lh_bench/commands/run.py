@@ -29,7 +29,7 @@ def register(subparsers) -> None:
         "the end of each task. Exit 0 on success, 1 when an agent misbehaves, 2 on bad input, 3 when the machine "
         "cannot (disk, memory, device); see docs/errors.md.",
     )
-    p.add_argument("task", metavar="TASK.yaml", help="task spec file")
+    p.add_argument("task", metavar="TASK", help="task spec file, or a shipped task's name (lh-bench tasks list)")
     p.add_argument("--agent", required=True, metavar="MODULE:CLASS", help="the learner (MODULE:CLASS or FILE.py:CLASS)")
     p.add_argument("--budget", default="smoke", choices=("smoke", "small", "paper"), help="compute preset (smoke)")
     p.add_argument("--seed", type=int, default=None, help="run this training seed only (default: the budget's runs)")
@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
     def manifest() -> dict:
         return build_manifest(
             **identity,
-            task_file=str(Path(args.task).resolve()),
+            task_file=str(spec.path),
             task_sha256=spec.source_sha256,
             eval_seed=spec.seeds.eval,
             device=args.device,

@@ -1,4 +1,5 @@
-"""``lh-bench tasks make``: write a task spec whose partners are derived from a cross-play matrix.
+"""``lh-bench tasks make``: write a task spec whose partners are derived from a cross-play matrix;
+``lh-bench tasks list``: the shipped task specs, which ``run`` and ``validate`` take by name.
 
 The partners (and optional held-out agents) are chosen by the rules of :mod:`lh_bench.harness.task_derive` and
 written out explicitly; the derivation is recorded in a header comment and in ``derived_from``. The output is
@@ -18,8 +19,18 @@ PAPER_LEARNER = "iql_2p_210"
 
 
 def register(subparsers) -> None:
-    parser = subparsers.add_parser("tasks", help="make task specs", description="Make task specs.")
+    parser = subparsers.add_parser(
+        "tasks", help="make and list task specs", description="Make task specs; list the shipped ones."
+    )
     sub = parser.add_subparsers(dest="tasks_what", metavar="WHAT")
+    listing = sub.add_parser(
+        "list",
+        help="the shipped task specs (run them by name: lh-bench run hard ...)",
+        description="List the task specs shipped with lh-bench: name, partners, held-out agents, learner, "
+        "encoding and file. 'lh-bench run NAME' and 'lh-bench validate NAME' take them by name from any directory.",
+    )
+    listing.add_argument("--json", action="store_true", help="print the list as JSON")
+    listing.set_defaults(func=run_list)
     make = sub.add_parser(
         "make",
         help="derive easy/hard partners from a CP matrix and write a task YAML",
@@ -80,6 +91,28 @@ def register(subparsers) -> None:
 def _usage(parser: argparse.ArgumentParser) -> int:
     parser.print_help()
     return 2
+
+
+def run_list(args: argparse.Namespace) -> int:
+    """``tasks list``: one row per shipped task (each loaded and validated as ``run`` would)."""
+    import json
+
+    from lh_bench.harness.task_spec import load_task, shipped_tasks
+
+    rows = []
+    for name, path in shipped_tasks().items():
+        spec = load_task(path)
+        rows.append({"name": name, "id": spec.id, "partners": len(spec.partners), "held_out": len(spec.held_out),
+                     "learner": spec.learner.id or spec.learner.weights_rel, "encoding": spec.encoding,
+                     "file": str(path), "description": spec.description})  # fmt: skip
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    from tabulate import tabulate
+
+    keys = ("name", "partners", "held_out", "learner", "encoding", "file")
+    print(tabulate([[r[k] for k in keys] for r in rows], headers=keys))
+    return 0
 
 
 def _command_line(args: argparse.Namespace) -> str:

@@ -22,7 +22,7 @@ def register(subparsers) -> None:
         "name, exactly as 'lh-bench run' does. Prints every error as 'FILE: FIELD.PATH: message' and exits 2 if "
         "any, else 0.",
     )
-    parser.add_argument("tasks", nargs="+", metavar="TASK.yaml", help="task spec file(s)")
+    parser.add_argument("tasks", nargs="+", metavar="TASK", help="task spec file(s) or shipped tasks' names")
     parser.add_argument("--allow-code", action="store_true", help="accept partners / held-out agents given as code")
     parser.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     parser.set_defaults(func=run)

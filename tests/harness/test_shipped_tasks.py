@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from paths import TASKS as REPO_TASKS
@@ -56,3 +58,23 @@ def test_partners_start_in_the_band_and_hard_ones_are_mutually_incompatible(spec
     (easy_l, easy_pp), (hard_l, hard_pp) = cps(specs["easy"]), cps(specs["hard"])
     assert hard_pp < easy_pp - 5
     assert abs(easy_l.mean() - hard_l.mean()) < 2
+
+
+def test_shipped_tasks_are_found_by_name_from_any_directory(tmp_path, monkeypatch, capsys):
+    from lh_bench.harness.task_spec import TaskSpecError, find_task, shipped_tasks
+
+    monkeypatch.chdir(tmp_path)
+    assert sorted(shipped_tasks()) == sorted(NAMES)
+    for name in ("hard", "hard.yaml", "tasks/hard.yaml"):
+        assert find_task(name).resolve() == (TASKS / "hard.yaml").resolve()
+    (tmp_path / "hard").write_text("a user's own file wins\n")
+    assert find_task("hard") == tmp_path.joinpath("hard").relative_to(tmp_path)
+    with pytest.raises(TaskSpecError, match="no shipped task of that name .shipped: easy, hard, smoke, ten"):
+        find_task("harder")
+    assert find_task("other/hard.yaml") == Path("other/hard.yaml")  # a path elsewhere is a path, not a name
+    assert main(["validate", "easy", "smoke.yaml"]) == 0
+    assert main(["tasks", "list"]) == 0
+    out = capsys.readouterr().out
+    assert all(f"{n} " in out for n in NAMES) and "r2d2-iql-t1-s1" in out
+    assert main(["validate", "harder"]) == 2
+    assert "harder: <root>: file not found, and no shipped task" in capsys.readouterr().err

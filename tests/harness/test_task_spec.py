@@ -161,7 +161,12 @@ MALFORMED = [
         GOOD + "budgets: {smoke: {burn_in: 600}}\n",
         "budgets.smoke.burn_in: 600 exceeds replay_buffer_size (512)",
     ),
-    ("too few seeds", GOOD + "seeds: {train: [7]}\n", "seeds.train: lists 1 seed(s) but budget 'paper' has 5 runs"),
+    (
+        "too few seeds",
+        GOOD + "seeds: {train: [7]}\n",
+        "seeds.train: lists 1 seed(s) but budget 'paper' (the default preset: the file sets no budgets.paper) "
+        "has 5 runs",
+    ),
     (
         "nothing evaluated",
         GOOD + "evaluation: {zero_shot: {enabled: false}, few_shot: {enabled: false}}\n",
