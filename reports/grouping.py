@@ -64,6 +64,18 @@ def method_of(agent: str, manifest: Mapping | None = None) -> tuple[str, str]:
     return cls, shown
 
 
+def initial_loaded(manifest: Mapping | None) -> bool:
+    """Whether a run's learner started from the task's learner: every seed's ``learner_init`` in the manifest
+    has ``source`` "pool" or "weights" (and no ``initial: ignored``); a run that records nothing did not."""
+    inits = manifest.get("learner_init") if isinstance(manifest, Mapping) else None
+    if not isinstance(inits, Mapping) or not inits:
+        return False
+    return all(
+        isinstance(i, Mapping) and i.get("source") in ("pool", "weights") and i.get("initial") != "ignored"
+        for i in inits.values()
+    )
+
+
 def learner_id_of(spec: Mapping | None) -> str | None:
     """The task's learner id from a resolved spec (``learner: ID`` or ``learner: {id: ID, ...}``)."""
     learner = (spec or {}).get("learner")
@@ -78,7 +90,10 @@ def learner_id_of(spec: Mapping | None) -> str | None:
 # ------------------------------------------------------------------------------------------ groups
 @dataclass
 class RunGroup:
-    """The complete seeds of one (task, budget, method, optimizer); ``seeds``: per-seed results sorted by seed."""
+    """The complete seeds of one (task, budget, method, optimizer); ``seeds``: per-seed results sorted by seed.
+
+    ``learner`` is the task's learner id; ``initial_loaded`` is true when every run's manifest says the learner
+    started from that learner's weights (:func:`initial_loaded`)."""
 
     task: str
     task_version: int
@@ -91,6 +106,7 @@ class RunGroup:
     partners: list[str]
     eval_agents: list[str]
     held_out: list[str]
+    initial_loaded: bool = False
     seeds: list[dict] = field(default_factory=list)
     incomplete: list[int] = field(default_factory=list)
     sources: list[str] = field(default_factory=list)
@@ -145,6 +161,7 @@ def group_runs(runs: Iterable[LoadedRun]) -> list[RunGroup]:
                 task=key[0], task_version=key[1], budget=key[2], method=method, optimizer=opt, agent=res["agent"],
                 learner=learner_id_of(run.spec), learner_group=(first or {}).get("learner_cp", {}).get("group"),
                 partners=ident["partners"], eval_agents=ident["eval_agents"], held_out=ident["held_out"],
+                initial_loaded=initial_loaded(run.manifest),
             )  # fmt: skip
             idents[key] = ident
         g = groups[key]
@@ -160,6 +177,7 @@ def group_runs(runs: Iterable[LoadedRun]) -> list[RunGroup]:
                 )
         if g.learner is None:
             g.learner = learner_id_of(run.spec)
+        g.initial_loaded = g.initial_loaded and initial_loaded(run.manifest)
         g.sources.append(str(run.path))
         have = {int(s["seed"]): s for s in g.seeds}
         for s in res["per_seed"]:

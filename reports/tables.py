@@ -16,6 +16,9 @@ R2D2 baselines do from one seeded initial network), in points (0..25) like the p
 of itself), Intra-CP (mean over the agents of its own pool family among partners and held-out agents),
 Inter-CP (mean over the held-out agents), each mean ± half CI, the after-row with its change ``(↑ d)`` /
 ``(↓ d)`` (difference of the seed means), and the paper's Limitations codes (:func:`~.grouping.limitations`).
+A row names the task's learner (``ID (before; ER)``, ``ID + ER``) only when the runs' manifests say the learner
+started from its weights (:func:`~.grouping.initial_loaded`); otherwise it names the method alone (``MyLearner
+(before)``, ``MyLearner (after)``) and Intra-CP is undefined (the task learner's family says nothing about it).
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ from dataclasses import dataclass, field
 
 from lh_bench.harness import metrics
 
-from .grouping import NO_OPTIMIZER, RunGroup, Stat, final_stat, limitations
+from .grouping import EMPTY, NO_OPTIMIZER, RunGroup, Stat, final_stat, limitations
 
 UP, DOWN = "up", "down"
 
@@ -188,6 +191,11 @@ def table1(
 
 
 # ------------------------------------------------------------------------------------------ Table 2
+def _before_label(learner: str | None, labels: Sequence[str]) -> str:
+    """``ID (before; ER, EWC)`` for learners that started from pool agent ``ID``, else ``ER, EWC (before)``."""
+    return f"{learner} (before; {', '.join(labels)})" if learner else f"{', '.join(labels)} (before)"
+
+
 CP_KEYS = (("sp", "SP"), ("intra_cp", "Intra-CP"), ("inter_cp", "Inter-CP"))
 
 
@@ -202,18 +210,20 @@ def table2(groups: Sequence[RunGroup], digits: int = 2) -> Table:
     scale = metrics.MAX_SCORE
     shared: tuple | None = None  # identity of the last before-row, and the labels it stands for
     for i, g in enumerate(groups):
-        learner = g.learner or "learner"
+        learner = g.learner if g.initial_loaded else None  # a pool id only when its weights were loaded
         before = {k: final_stat(g, f"learner_cp.before.{k}").scaled(scale) for k, _ in CP_KEYS}
         after = {k: final_stat(g, f"learner_cp.after.{k}").scaled(scale) for k, _ in CP_KEYS}
+        if learner is None:  # the learner's own start: the task learner's family says nothing about it
+            before["intra_cp"] = after["intra_cp"] = EMPTY
         ident = (g.task, g.task_version, g.budget, learner, tuple(g.seed_ids), limitations(g, "before"),
                  tuple((k, before[k].values) for k, _ in CP_KEYS))  # fmt: skip
-        entries = [("after", f"{learner} + {g.label}", after)]
+        entries = [("after", f"{learner} + {g.label}" if learner else f"{g.label} (after)", after)]
         if shared is not None and shared[0] == ident:
             # the same initial learner (same seeds, same scores) as the row above: one before-row for both
             shared[1].append(g.label)
-            shared[2].cells["method"] = Text(f"{learner} (before; {', '.join(shared[1])})")
+            shared[2].cells["method"] = Text(_before_label(learner, shared[1]))
         else:
-            entries.insert(0, ("before", f"{learner} (before; {g.label})", before))
+            entries.insert(0, ("before", _before_label(learner, [g.label]), before))
         for when, label, stats in entries:
             cells: dict[str, Cell] = {
                 "task": Text(g.task_label),
@@ -240,6 +250,9 @@ def table2(groups: Sequence[RunGroup], digits: int = 2) -> Table:
         "partners in sequence, UP all pre-trained partners at once."
     )
     notes = []
-    if any(final_stat(g, "learner_cp.before.intra_cp").mean is None for g in groups):
+    if any(g.initial_loaded and final_stat(g, "learner_cp.before.intra_cp").mean is None for g in groups):
         notes.append("Intra-CP is undefined (-) where no partner or held-out agent shares the learner's family.")
+    if any(not g.initial_loaded for g in groups):
+        notes.append("A row that names no pool agent is a learner that did not start from the task's learner's "
+                     "weights (its run manifest's learner_init); its Intra-CP is undefined (-).")  # fmt: skip
     return Table("table2", "Table 2: the learner before / after continual training", caption, cols, rows, notes)

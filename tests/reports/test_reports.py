@@ -63,6 +63,9 @@ def seed_result(seed: int, final: dict, group: str | None = "fam") -> dict:
     }  # fmt: skip
 
 
+LOADED = {"learner_init": {"1": {"source": "pool"}}}  # a manifest whose learner started from the task's learner
+
+
 def synthetic(agent: str, finals: dict[int, dict], task: str = "t", partners=("p0", "p1"), manifest=None):
     res = {
         "format": 1, "status": "complete", "task": {"id": task, "version": 1, "source_sha256": None},
@@ -72,7 +75,8 @@ def synthetic(agent: str, finals: dict[int, dict], task: str = "t", partners=("p
         "eval_agents": [*partners, "initial_self"], "held_out": ["h"], "eval": {"games": 1, "seed": 0},
         "per_seed": [seed_result(s, f) for s, f in sorted(finals.items())], "aggregate": {},
     }  # fmt: skip
-    return LoadedRun(Path(f"/synthetic/{agent}/{task}.json"), res, manifest or {}, {"learner": "base-agent"})
+    manifest = LOADED if manifest is None else manifest
+    return LoadedRun(Path(f"/synthetic/{agent}/{task}.json"), res, manifest, {"learner": "base-agent"})
 
 
 def final(a=0.5, f=0.1, fa=0.6, ff=0.05, sp_b=0.8, sp_a=0.6, inter_b=0.2, inter_a=0.4, intra_b=None, intra_a=None):
@@ -172,6 +176,12 @@ def test_table2_before_after_in_points_with_change_and_limitations():
     assert cells(two, 2)["sp"] == "22.50 ± 0.00 (↑ 2.50)"
     other = table2(group_runs(runs + [synthetic("m:EWC", {1: final(sp_b=0.1), 2: final(sp_b=0.1)})]))
     assert len(other.rows) == 4 and cells(other, 3)["sp"] == "15.00 ± 0.00 (↑ 12.50)"
+    own = table2(group_runs([synthetic("u.py:MyLearner", {1: final(intra_b=0.4, intra_a=0.5)}, manifest={})]))
+    assert [cells(own, i)["method"] for i in range(2)] == ["MyLearner (before)", "MyLearner (after)"]
+    assert cells(own, 0)["intra_cp"] == "-" and cells(own, 1)["intra_cp"] == "-"
+    assert any("did not start from the task's learner" in n for n in own.notes)
+    ignored = {"learner_init": {"1": {"source": "pool", "initial": "ignored"}}}
+    assert not group_runs([synthetic("u.py:MyLearner", {1: final()}, manifest=ignored)])[0].initial_loaded
     mtl = group_runs([synthetic("m:MTL", {1: final()})])[0]
     mtl.learner_group = "sad_aux"
     assert limitations(mtl, "before") == "C + GA + L" and limitations(mtl, "after") == "C + GA + L + UP"
@@ -269,7 +279,8 @@ def test_report_markdown_has_both_tables_with_pooled_seeds(runs, tmp_path):
     assert er_cells[3].strip("*").split(" ± ")[0] == f"{expect:.4f}"
     expect_lq = _expected_a([_results(runs["lq"])])
     assert [c.strip() for c in lines["LinearQLearner"].split("|")[1:-1]][3].strip("*").startswith(f"{expect_lq:.4f}")
-    assert "legal-random + ER SGD" in md and "legal-random + LinearQLearner" in md
+    # the task's learner is a rule agent: neither learner started from it, so no row names it
+    assert "ER SGD (after)" in md and "LinearQLearner (after)" in md and "legal-random +" not in md
 
 
 def _latex_structure_ok(tex: str) -> None:
