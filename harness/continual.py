@@ -71,6 +71,7 @@ from .play import AgentError, derive_seed, guarded_call, play_games
 from .pool import POOL_DIR, load_agent, load_pool
 from .results import ResultsContext, SeedState, run_results
 from .run_dir import RunDir, json_safe, set_global_rng_states
+from .run_log import write_metrics_csv
 
 TRAIN, WARMUP, FEW_SHOT = 1, 2, 3
 INITIAL_SELF = "initial_self"
@@ -186,6 +187,24 @@ def initial_learner(learner_id: str | None, weights: Any = None, sha256: str | N
     return out
 
 
+def check_learner_args(agent: str, kwargs: Mapping) -> None:
+    """Refuse (one line, exit 2) ``--learner-arg`` keywords that the learner's constructor does not take or that
+    the harness itself passes (:data:`~lh_bench.harness.learner.CONSTRUCTOR_KEYWORDS`)."""
+    from .learner import CONSTRUCTOR_KEYWORDS
+
+    for key in kwargs:
+        if key in CONSTRUCTOR_KEYWORDS:
+            raise LhBenchError(f"--learner-arg {key}: {key!r} is passed by the harness (use --set for the task)", 2)
+    params = inspect.signature(resolve_factory(agent)).parameters
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
+        return
+    takes = [n for n, p in params.items() if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    for key in kwargs:
+        if key not in takes:
+            raise LhBenchError(f"--learner-arg {key}: agent {agent!r} takes no keyword {key!r} (it takes: "
+                               f"{', '.join(takes) or 'none'})", 2)  # fmt: skip
+
+
 def accepted_keywords(agent: str, offered: dict) -> dict:
     """The subset of ``offered`` that the factory named by ``agent`` accepts (all of it for ``**kwargs``)."""
     try:
@@ -280,6 +299,7 @@ class ContinualHarness:
         results = self.results([self._finished[int(s)] for s in self.s.seeds])
         self.dir.write_results(results)
         self._event({"event": "run_end", "complete": True})
+        write_metrics_csv(self.dir, self.partner_ids, self.budget.epochs_per_task)
         return results
 
     def results(self, states: Sequence[SeedState]) -> dict:
@@ -467,9 +487,10 @@ class ContinualHarness:
         return out
 
     def _checkpoint(self, state: SeedState, kind: str, learner_sd: dict) -> None:
-        """Checkpoint (:class:`~lh_bench.harness.checkpoints.Checkpointer`), then results.json."""
+        """Checkpoint (:class:`~lh_bench.harness.checkpoints.Checkpointer`), then results.json and metrics.csv."""
         self.checkpointer.save(state, kind, learner_sd, self._event)
         self.dir.write_results(self.results_partial(state))
+        write_metrics_csv(self.dir, self.partner_ids, self.budget.epochs_per_task)
 
     # -------------------------------------------------------------- games
     def _play_train(self, learner: Any, partner: Any, pid: str, B: int, seed: int, ctx: str) -> np.ndarray:

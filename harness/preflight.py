@@ -34,15 +34,17 @@ MAX_TIMEOUT = 7 * 24 * 3600.0
 DEVICE_TYPES = ("cpu", "cuda", "mps")
 
 
-def load_checked_task(path: str | Path, allow_code: bool, cli_agent: str | None = None):
+def load_checked_task(path: str | Path, allow_code: bool, cli_agent: str | None = None, overrides=()):
     """The :class:`~lh_bench.harness.task_spec.TaskSpec` at ``path`` (a file, or a shipped task's name:
     :func:`~lh_bench.harness.task_spec.find_task`), refused (:class:`~lh_bench.harness.
     task_spec.TaskSpecError`, every ``FILE: FIELD: message`` line) when it is invalid, names code it may not run
-    (:mod:`~lh_bench.harness.code_policy`) or has :func:`spec_problems`; ``validate`` and ``run`` both use it."""
+    (:mod:`~lh_bench.harness.code_policy`) or has :func:`spec_problems`; ``validate`` and ``run`` both use it.
+    ``overrides``: ``--set`` (key path, value) pairs (:func:`~lh_bench.harness.task_spec.apply_overrides`)."""
     from . import code_policy, task_spec
 
     path = task_spec.find_task(path)
-    spec = task_spec.load_task(path, known_agents=code_policy.known_agents(task_spec.pool_info().ids))
+    known = code_policy.known_agents(task_spec.pool_info().ids)
+    spec = task_spec.load_task(path, known_agents=known, overrides=overrides)
     label = os.fspath(path)
     problems = code_policy.task_code_problems(spec, label, allow_code, cli_agent) + spec_problems(spec, label)
     if problems:

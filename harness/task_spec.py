@@ -775,12 +775,62 @@ def _merged(default: Mapping, given: Any) -> dict:
     return out
 
 
+_KEY = re.compile(r"[A-Za-z0-9_-]+(\.[A-Za-z0-9_-]+)*")
+
+
+def parse_assignments(items: Iterable[str], flag: str) -> list[tuple[str, Any]]:
+    """``KEY.PATH=VALUE`` strings as (key path, value) pairs, each value read as YAML (``8``, ``false``, ``[a, b]``,
+    ``text``); one-line :class:`LhBenchError` (exit 2) naming ``flag`` and the item for a malformed one."""
+    from lh_bench.yaml_io import load_yaml_text
+
+    out = []
+    for item in items:
+        key, eq, raw = item.partition("=")
+        if not eq or not _KEY.fullmatch(key.strip()):
+            raise LhBenchError(f"{flag} {item!r}: expected KEY=VALUE (KEY like budgets.smoke.num_envs)", 2)
+        try:
+            value = load_yaml_text(raw, f"{flag} {key}") if raw.strip() else ""
+        except YamlError as exc:
+            raise LhBenchError(f"{flag} {item!r}: the value is not YAML ({exc.problem})", 2) from None
+        out.append((key.strip(), value))
+    return out
+
+
+def apply_overrides(data: dict, overrides: Iterable[tuple[str, Any]]) -> list[tuple[tuple, str]]:
+    """Set each (``a.b.c``, value) of ``overrides`` in the parsed spec ``data`` (mappings created where missing; a
+    number indexes a list); the (path, message) errors of paths that cannot be set."""
+    errors = []
+    for key, value in overrides:
+        parts: list[Any] = key.split(".")
+        node: Any = data
+        for i, part in enumerate(parts):
+            last = i == len(parts) - 1
+            if isinstance(node, list) and part.isdigit() and int(part) < len(node):
+                part = parts[i] = int(part)
+            elif not isinstance(node, dict):
+                errors.append((tuple(parts[:i]), f"--set {key}: {_show(node)} is not a mapping"))
+                break
+            if last:
+                node[part] = copy.deepcopy(value)
+            else:
+                if isinstance(node, dict) and node.get(part) is None:
+                    node[part] = {}
+                node = node[part]
+    return errors
+
+
 def _analyse(
-    text: str, label: str, base_dir: Path, known: Callable[[str], bool] | None, pool: Callable[[], PoolInfo]
+    text: str,
+    label: str,
+    base_dir: Path,
+    known: Callable[[str], bool] | None,
+    pool: Callable[[], PoolInfo],
+    overrides: Iterable[tuple[str, Any]] = (),
 ) -> tuple[list[str], TaskSpec | None]:
     data, errors = _parse_yaml(text)
     if data is None:
         return [f"{label}: {_fmt_path(p)}: {m}" for p, m in errors], None
+    errors += apply_overrides(data, overrides)
     errors += _schema_errors(data)
     check = _Checker(data, base_dir, known, pool)
     learner = check.learner()
@@ -850,11 +900,15 @@ def _read(path: str | Path) -> tuple[str | None, str | None]:
         return None, f"{label}: {ROOT}: {exc.problem}"
 
 
-def _load(path: str | Path, known_agents: KnownAgents) -> tuple[list[str], TaskSpec | None]:
+def _load(
+    path: str | Path, known_agents: KnownAgents, overrides: Iterable[tuple[str, Any]] = ()
+) -> tuple[list[str], TaskSpec | None]:
     text, problem = _read(path)
     if problem is not None:
         return [problem], None
-    errors, spec = _analyse(text, os.fspath(path), Path(path).parent, resolve_known_agents(known_agents), pool_info)
+    label = os.fspath(path)
+    known = resolve_known_agents(known_agents)
+    errors, spec = _analyse(text, label, Path(path).parent, known, pool_info, overrides)
     if spec is not None:
         object.__setattr__(spec, "path", Path(path).resolve())
         object.__setattr__(spec, "source_sha256", hashlib.sha256(text.encode("utf-8")).hexdigest())
@@ -894,9 +948,14 @@ def validate_task_file(path: str | Path, known_agents: KnownAgents = None) -> li
     return _load(path, known_agents)[0]
 
 
-def load_task(path: str | Path, known_agents: KnownAgents = None) -> TaskSpec:
-    """The resolved :class:`TaskSpec` at ``path``; raises :class:`TaskSpecError` (all errors) if invalid."""
-    errors, spec = _load(path, known_agents)
+def load_task(
+    path: str | Path, known_agents: KnownAgents = None, overrides: Iterable[tuple[str, Any]] = ()
+) -> TaskSpec:
+    """The resolved :class:`TaskSpec` at ``path``; raises :class:`TaskSpecError` (all errors) if invalid.
+
+    ``overrides``: (``key.path``, value) pairs set in the file's data before it is checked
+    (``lh-bench run --set``; :func:`apply_overrides`)."""
+    errors, spec = _load(path, known_agents, overrides)
     if errors or spec is None:
         raise TaskSpecError(errors or [f"{os.fspath(path)}: {ROOT}: invalid task spec"])
     return spec

@@ -32,7 +32,26 @@ def register(subparsers) -> None:
     p.add_argument("task", metavar="TASK", help="task spec file, or a shipped task's name (lh-bench tasks list)")
     p.add_argument("--agent", required=True, metavar="MODULE:CLASS", help="the learner (MODULE:CLASS or FILE.py:CLASS)")
     p.add_argument("--budget", default="smoke", choices=("smoke", "small", "paper"), help="compute preset (smoke)")
-    p.add_argument("--seed", type=int, default=None, help="run this training seed only (default: the budget's runs)")
+    seeds = p.add_mutually_exclusive_group()
+    seeds.add_argument("--seed", type=int, default=None, help="run this training seed only (default: budget's runs)")
+    seeds.add_argument(
+        "--seeds", nargs="+", default=None, metavar="S",
+        help="run these training seeds in one run directory: numbers or ranges A-B (e.g. --seeds 1 2 3, --seeds 1-5)",
+    )  # fmt: skip
+    p.add_argument(
+        "--set", dest="overrides", action="append", default=[], metavar="KEY.PATH=VALUE",
+        help="set a task field before the task is checked, the value read as YAML (--set evaluation.games=100, "
+        "--set budgets.smoke.num_envs=8); budget.KEY sets KEY of the chosen --budget. Repeatable",
+    )  # fmt: skip
+    p.add_argument(
+        "--learner-arg", dest="learner_args", action="append", default=[], metavar="KEY=VALUE",
+        help="a keyword for the learner's constructor, the value read as YAML (--learner-arg hidden=128). Repeatable",
+    )  # fmt: skip
+    p.add_argument(
+        "--log", default="", metavar="LOGGERS",
+        help="extra loggers, comma-separated: tensorboard (needs the tensorboard package); metrics.csv is always "
+        "written",
+    )  # fmt: skip
     p.add_argument("--out", default=None, metavar="DIR", help="run directory (default runs/TASK-BUDGET-SEEDS)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
     p.add_argument("--device", default="cpu", help="device handed to the learner and learned partners (cpu)")
@@ -59,16 +78,31 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from lh_bench.exit_codes import Terminated, classify
     from lh_bench.harness import preflight, watchdog
-    from lh_bench.harness.continual import ContinualHarness, RunSettings
+    from lh_bench.harness.continual import ContinualHarness, RunSettings, check_learner_args
     from lh_bench.harness.run_dir import build_manifest
+    from lh_bench.harness.run_log import TensorBoardLog, check_loggers
     from lh_bench.harness.run_session import RESUMABLE, RunSession
+    from lh_bench.harness.task_spec import parse_assignments
 
-    preflight.check_arguments(args.seed, args.timeout)
-    spec = preflight.load_checked_task(args.task, args.allow_code, args.agent)
+    chosen = parse_seeds(args.seeds) if args.seeds is not None else None
+    for seed in chosen or [args.seed]:
+        preflight.check_arguments(seed, args.timeout)
+    overrides = [(_budget_key(k, args.budget), v) for k, v in parse_assignments(args.overrides, "--set")]
+    learner_args = dict(parse_assignments(args.learner_args, "--learner-arg"))
+    loggers = [n.strip() for n in args.log.split(",") if n.strip()]
+    check_loggers(loggers)
+    spec = preflight.load_checked_task(args.task, args.allow_code, args.agent, overrides)
     budget = spec.budget(args.budget)
-    seeds = [args.seed] if args.seed is not None else list(spec.seeds.train[: budget.runs])
+    if chosen is not None:
+        seeds = chosen
+    else:
+        seeds = [args.seed] if args.seed is not None else list(spec.seeds.train[: budget.runs])
+    check_learner_args(args.agent, learner_args)
     out = Path(args.out) if args.out else Path("runs") / f"{spec.id}-{budget.name}-{'-'.join(map(str, seeds))}"
     identity = {"task": spec.id, "agent": args.agent, "budget": budget.name, "seeds": seeds}
+    if learner_args:
+        identity["learner_args"] = learner_args
+    extra = {"overrides": [f"{k}={v!r}" for k, v in overrides]} if overrides else {}
 
     def manifest() -> dict:
         return build_manifest(
@@ -79,6 +113,7 @@ def run(args: argparse.Namespace) -> int:
             device=args.device,
             timeout=args.timeout,
             created=time.time(),
+            **extra,
         )
 
     session = RunSession(out, args.resume, identity, spec.resolved(), manifest)
@@ -86,18 +121,22 @@ def run(args: argparse.Namespace) -> int:
     with watchdog.installed(args.timeout, session.watchdog_expired) as dog:
         preflight.check_device(args.device)
         preflight.check_memory(spec, budget)
-        preflight.check_agents(spec, budget, args.agent, seeds[0], args.device, args.timeout)
+        preflight.check_agents(spec, budget, args.agent, seeds[0], args.device, args.timeout, learner_args)
         settings = RunSettings(
             spec=spec, budget=budget, agent=args.agent, seeds=seeds, device=args.device, timeout=args.timeout,
-            keep_checkpoints=args.keep_checkpoints,
+            keep_checkpoints=args.keep_checkpoints, learner_kwargs=learner_args,
         )  # fmt: skip
         progress = None
+        listeners: list = []
         try:
             with session as run_dir:
                 if dog is not None:
                     dog.set_run_dir(out)
                 progress = None if args.quiet else Progress(len(seeds), len(spec.partners), budget.epochs_per_task)
-                harness = ContinualHarness(settings, run_dir, on_event=progress)
+                listeners = [progress] if progress else []
+                if "tensorboard" in loggers:
+                    listeners.append(TensorBoardLog(out, spec.partners, budget.epochs_per_task))
+                harness = ContinualHarness(settings, run_dir, on_event=_fan_out(listeners))
                 results = harness.run(resume=session.resume)
         except (Exception, KeyboardInterrupt, Terminated) as exc:
             if not session.opened:
@@ -105,10 +144,45 @@ def run(args: argparse.Namespace) -> int:
             code, line = classify(exc)
             raise LhBenchError(f"{line} {RESUMABLE.format(out)}", code) from exc
         finally:
-            if progress:
-                progress.close()
+            for listener in listeners:
+                listener.close()
     print(summary(results, run_dir.results_path))
     return 0
+
+
+def parse_seeds(items: list[str]) -> list[int]:
+    """``--seeds`` items (``N`` or an inclusive range ``A-B``) as a list of distinct seeds, in order."""
+    out: list[int] = []
+    for item in items:
+        lo, dash, hi = item.partition("-")
+        try:
+            values = range(int(lo), int(hi) + 1) if dash else [int(item)]
+        except ValueError:
+            raise LhBenchError(f"--seeds {item!r}: expected a number or a range A-B", 2) from None
+        if dash and not values:
+            raise LhBenchError(f"--seeds {item!r}: an empty range (A must be <= B)", 2)
+        for v in values:
+            if v in out:
+                raise LhBenchError(f"--seeds: seed {v} is given twice", 2)
+            out.append(v)
+    return out
+
+
+def _budget_key(key: str, budget: str) -> str:
+    """``budget.KEY`` of ``--set`` is ``budgets.<the chosen budget>.KEY``."""
+    return f"budgets.{budget}.{key[len('budget.') :]}" if key.startswith("budget.") else key
+
+
+def _fan_out(listeners: list):
+    """One ``on_event`` that calls each listener in turn (None when there is none)."""
+    if not listeners:
+        return None
+
+    def on_event(event: dict) -> None:
+        for listener in listeners:
+            listener(event)
+
+    return on_event
 
 
 def summary(results: dict, path: Path) -> str:

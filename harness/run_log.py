@@ -1,0 +1,103 @@
+"""A run's metrics as a table: ``metrics.csv`` (always) and TensorBoard scalars (``--log tensorboard``).
+
+Both come from the harness's events (``events.jsonl``; docs/run-directory.md). ``metrics.csv`` is one row per
+value, in long form::
+
+    seed,task,partner,epoch,global_epoch,phase,agent,metric,value
+
+- ``phase`` ``train``, one row per training epoch and value: ``train_score`` (mean score of the epoch's training
+  games), ``seconds``, and every diagnostic the learner's ``train`` returned (``loss``, ...), ``agent`` the
+  task's partner;
+- ``phase`` ``zero_shot`` / ``few_shot``, one row per evaluation and evaluation agent (the partners, then
+  ``initial_self``): ``metric`` ``score``, the mean score (0..25).
+
+``task`` counts from 1, ``epoch`` within the task, ``global_epoch`` over the run. The file is rewritten from
+``events.jsonl`` after every checkpoint and at the end, so after ``--resume`` it never holds work that was
+redone. The held-out agents' scores and the final metrics are in ``results.json``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+from lh_bench.errors import LhBenchError
+from lh_bench.files import atomic_write_text
+
+COLUMNS = ("seed", "task", "partner", "epoch", "global_epoch", "phase", "agent", "metric", "value")
+LOGGERS = ("tensorboard",)
+
+
+def metric_rows(events: Iterable[dict], partners: Sequence[str], epochs: int) -> list[tuple]:
+    """The rows of ``metrics.csv`` (:data:`COLUMNS`) for these events (see the module docstring)."""
+    rows = []
+    for ev in events:
+        kind = ev.get("event")
+        if kind not in ("epoch", "evaluation"):
+            continue
+        k, e = int(ev["task"]), int(ev["epoch"])
+        head = (ev.get("seed"), k + 1, partners[k] if k < len(partners) else None, e, k * epochs + e)
+        if kind == "epoch":
+            values = {"train_score": ev.get("train_score"), "seconds": ev.get("seconds"), **ev.get("diagnostics", {})}
+            rows += [(*head, "train", head[2], name, v) for name, v in values.items()]
+            continue
+        for phase in ("zero_shot", "few_shot"):
+            for agent, v in zip(ev.get("agents") or [], ev.get(phase) or []):
+                rows.append((*head, phase, agent, "score", v))
+    return rows
+
+
+def write_metrics_csv(run_dir: Any, partners: Sequence[str], epochs: int) -> Path:
+    """Rewrite ``metrics.csv`` in ``run_dir`` (a :class:`~lh_bench.harness.run_dir.RunDir`) from its events."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(COLUMNS)
+    for row in metric_rows(run_dir.events.read(), partners, epochs):
+        writer.writerow(["" if v is None else v for v in row])
+    path = run_dir.path / "metrics.csv"
+    atomic_write_text(path, buf.getvalue())
+    return path
+
+
+def check_loggers(names: Sequence[str]) -> None:
+    """One line (exit 2) for an unknown logger; one (exit 2) naming the package to install for a missing one."""
+    for name in names:
+        if name not in LOGGERS:
+            raise LhBenchError(f"--log {name!r}: unknown logger (expected one of {', '.join(LOGGERS)})", 2)
+        if name == "tensorboard":
+            try:
+                import tensorboard  # noqa: F401
+            except ImportError:
+                raise LhBenchError(
+                    "--log tensorboard needs the tensorboard package: pip install 'lh-bench[tensorboard]'", 2
+                ) from None
+
+
+class TensorBoardLog:
+    """Writes the events' values as TensorBoard scalars under ``DIR/tensorboard/seed<S>``, step = the global epoch:
+    ``train/<metric>`` and ``zero_shot/<agent>``, ``few_shot/<agent>`` (the rows of ``metrics.csv``)."""
+
+    def __init__(self, path: Path, partners: Sequence[str], epochs: int):
+        self.path, self.partners, self.epochs = Path(path), list(partners), int(epochs)
+        self.writers: dict = {}
+
+    def __call__(self, event: dict) -> None:
+        for seed, _, _, _, step, phase, agent, metric, value in metric_rows([event], self.partners, self.epochs):
+            if value is None:
+                continue
+            tag = f"train/{metric}" if phase == "train" else f"{phase}/{agent}"
+            self._writer(seed).add_scalar(tag, float(value), step)
+
+    def _writer(self, seed: Any):
+        if seed not in self.writers:
+            from torch.utils.tensorboard import SummaryWriter
+
+            self.writers[seed] = SummaryWriter(str(self.path / "tensorboard" / f"seed{seed}"))
+        return self.writers[seed]
+
+    def close(self) -> None:
+        for w in self.writers.values():
+            w.close()
