@@ -238,7 +238,7 @@ def engine_fingerprint() -> dict:
     """lh-bench's version and a sha256 over the engine's source files (what the scores depend on)."""
     import hashlib
 
-    from lh_bench import __version__
+    from lh_bench.version import __version__
 
     digest = hashlib.sha256()
     suite = Path(resources.files("lh_bench.suite"))

@@ -30,8 +30,8 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from lh_bench import __version__
 from lh_bench.errors import LhBenchError
+from lh_bench.version import __version__
 from lh_bench.yaml_io import YamlError, load_yaml_file
 
 SWEEP_KEYS = ("tasks", "agents", "seeds", "budgets", "device", "timeout")

@@ -17,9 +17,9 @@ import os
 import sys
 import traceback
 
-from . import __version__
 from .errors import LhBenchError
 from .exit_codes import BAD_INPUT, Terminated, classify
+from .version import __version__
 
 #: every sub-command: its module (``lh_bench.commands.<module>``, whose ``register(subparsers)`` adds its parser;
 #: imported by :func:`command_module`) and its one-line help, listed here so that ``lh-bench --help`` needs none

@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from lh_bench import __version__ as ENGINE_VERSION
 from lh_bench.errors import LhBenchError
 from lh_bench.files import atomic_write_text
+from lh_bench.version import __version__ as ENGINE_VERSION
 
 from .cp_io import read_cp_csv
 from .manifest import POOL_DIR, Pool

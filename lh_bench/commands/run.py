@@ -1,6 +1,7 @@
-"""``lh-bench run TASK.yaml --agent MODULE:CLASS``: continual training of a learner on a task spec.
+"""``lh-bench run TASK --agent MODULE:CLASS``: continual training of a learner on a task spec.
 
-Writes a run directory (:mod:`lh_bench.harness.run_dir`): resolved spec, manifest, events, checkpoints and
+The run itself is :func:`lh_bench.harness.run_task.run_task` (which ``lh_bench.run`` calls too). It writes a run
+directory (:mod:`lh_bench.harness.run_dir`): resolved spec, manifest, events, metrics, checkpoints and
 ``results.json``. Before anything is written, everything that can be checked is (the task, the code it names,
 the budget's loops and memory, the device, every agent built once: :mod:`lh_bench.harness.preflight`); a
 non-empty folder that is not a run is never written to; a run directory is locked while a process works in it
@@ -14,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
 from lh_bench.errors import LhBenchError
@@ -76,77 +76,19 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from lh_bench.exit_codes import Terminated, classify
-    from lh_bench.harness import preflight, watchdog
-    from lh_bench.harness.continual import ContinualHarness, RunSettings, check_learner_args
-    from lh_bench.harness.run_dir import build_manifest
-    from lh_bench.harness.run_log import TensorBoardLog, check_loggers
-    from lh_bench.harness.run_session import RESUMABLE, RunSession
+    from lh_bench.harness.run_task import RunRequest, run_task
     from lh_bench.harness.task_spec import parse_assignments
 
-    chosen = parse_seeds(args.seeds) if args.seeds is not None else None
-    for seed in chosen or [args.seed]:
-        preflight.check_arguments(seed, args.timeout)
-    overrides = [(_budget_key(k, args.budget), v) for k, v in parse_assignments(args.overrides, "--set")]
-    learner_args = dict(parse_assignments(args.learner_args, "--learner-arg"))
-    loggers = [n.strip() for n in args.log.split(",") if n.strip()]
-    check_loggers(loggers)
-    spec = preflight.load_checked_task(args.task, args.allow_code, args.agent, overrides)
-    budget = spec.budget(args.budget)
-    if chosen is not None:
-        seeds = chosen
-    else:
-        seeds = [args.seed] if args.seed is not None else list(spec.seeds.train[: budget.runs])
-    check_learner_args(args.agent, learner_args)
-    out = Path(args.out) if args.out else Path("runs") / f"{spec.id}-{budget.name}-{'-'.join(map(str, seeds))}"
-    identity = {"task": spec.id, "agent": args.agent, "budget": budget.name, "seeds": seeds}
-    if learner_args:
-        identity["learner_args"] = learner_args
-    extra = {"overrides": [f"{k}={v!r}" for k, v in overrides]} if overrides else {}
-
-    def manifest() -> dict:
-        return build_manifest(
-            **identity,
-            task_file=str(spec.path),
-            task_sha256=spec.source_sha256,
-            eval_seed=spec.seeds.eval,
-            device=args.device,
-            timeout=args.timeout,
-            created=time.time(),
-            **extra,
-        )
-
-    session = RunSession(out, args.resume, identity, spec.resolved(), manifest)
-    session.precheck()
-    with watchdog.installed(args.timeout, session.watchdog_expired) as dog:
-        preflight.check_device(args.device)
-        preflight.check_memory(spec, budget)
-        preflight.check_agents(spec, budget, args.agent, seeds[0], args.device, args.timeout, learner_args)
-        settings = RunSettings(
-            spec=spec, budget=budget, agent=args.agent, seeds=seeds, device=args.device, timeout=args.timeout,
-            keep_checkpoints=args.keep_checkpoints, learner_kwargs=learner_args,
-        )  # fmt: skip
-        progress = None
-        listeners: list = []
-        try:
-            with session as run_dir:
-                if dog is not None:
-                    dog.set_run_dir(out)
-                progress = None if args.quiet else Progress(len(seeds), len(spec.partners), budget.epochs_per_task)
-                listeners = [progress] if progress else []
-                if "tensorboard" in loggers:
-                    listeners.append(TensorBoardLog(out, spec.partners, budget.epochs_per_task))
-                harness = ContinualHarness(settings, run_dir, on_event=_fan_out(listeners))
-                results = harness.run(resume=session.resume)
-        except (Exception, KeyboardInterrupt, Terminated) as exc:
-            if not session.opened:
-                raise
-            code, line = classify(exc)
-            raise LhBenchError(f"{line} {RESUMABLE.format(out)}", code) from exc
-        finally:
-            for listener in listeners:
-                listener.close()
-    print(summary(results, run_dir.results_path))
+    request = RunRequest(
+        task=args.task, agent=args.agent, budget=args.budget, out=args.out, resume=args.resume, device=args.device,
+        seeds=parse_seeds(args.seeds) if args.seeds is not None else None if args.seed is None else [args.seed],
+        timeout=args.timeout, allow_code=args.allow_code, keep_checkpoints=args.keep_checkpoints,
+        overrides=parse_assignments(args.overrides, "--set"),
+        learner_args=dict(parse_assignments(args.learner_args, "--learner-arg")),
+        loggers=[n.strip() for n in args.log.split(",") if n.strip()],
+    )  # fmt: skip
+    results, path = run_task(request, progress=None if args.quiet else Progress)
+    print(summary(results, path))
     return 0
 
 
@@ -166,23 +108,6 @@ def parse_seeds(items: list[str]) -> list[int]:
                 raise LhBenchError(f"--seeds: seed {v} is given twice", 2)
             out.append(v)
     return out
-
-
-def _budget_key(key: str, budget: str) -> str:
-    """``budget.KEY`` of ``--set`` is ``budgets.<the chosen budget>.KEY``."""
-    return f"budgets.{budget}.{key[len('budget.') :]}" if key.startswith("budget.") else key
-
-
-def _fan_out(listeners: list):
-    """One ``on_event`` that calls each listener in turn (None when there is none)."""
-    if not listeners:
-        return None
-
-    def on_event(event: dict) -> None:
-        for listener in listeners:
-            listener(event)
-
-    return on_event
 
 
 def summary(results: dict, path: Path) -> str:
