@@ -4,7 +4,6 @@ as documented."""
 from __future__ import annotations
 
 import runpy
-import subprocess
 import sys
 
 import pytest
@@ -16,13 +15,7 @@ from lh_bench.agents.linear_q import LinearQLearner
 from lh_bench.errors import LhBenchError
 
 
-def test_import_lh_bench_stays_light():
-    code = (
-        "import sys, lh_bench; assert callable(lh_bench.__getattr__); "
-        "print(sorted({m.split('.')[0] for m in sys.modules} & {'numba', 'torch', 'numpy', 'pandas', 'yaml'}))"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
-    assert out.stdout.strip() == "[]", out.stdout + out.stderr
+def test_an_unknown_name_is_an_attribute_error():
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         lh_bench.nope  # noqa: B018
 

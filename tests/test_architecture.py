@@ -126,13 +126,20 @@ def test_no_string_imports_of_project_modules():
     assert not offenders, offenders
 
 
-def test_the_command_line_parser_loads_no_engine_torch_or_numpy():
-    code = (
-        "import sys, lh_bench.cli; lh_bench.cli.build_parser().format_help(); "
-        "print(sorted({m.split('.')[0] for m in sys.modules} & {'numba', 'torch', 'numpy', 'pandas', 'yaml'}))"
-    )
+def _heavy_modules_after(code: str) -> str:
+    """Which of numba, torch, numpy, pandas and yaml a fresh interpreter has loaded after running ``code``."""
+    code += "; print(sorted({m.split('.')[0] for m in sys.modules} & {'numba', 'torch', 'numpy', 'pandas', 'yaml'}))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
-    assert out.stdout.strip() == "[]", out.stdout + out.stderr
+    return out.stdout.strip() + out.stderr
+
+
+def test_the_command_line_parser_loads_no_engine_torch_or_numpy():
+    assert _heavy_modules_after("import sys, lh_bench.cli; lh_bench.cli.build_parser().format_help()") == "[]"
+
+
+def test_import_lh_bench_loads_no_engine_torch_or_numpy():
+    """The Python API's names are looked up lazily (lh_bench.__getattr__)."""
+    assert _heavy_modules_after("import sys, lh_bench; assert 'run' in lh_bench.__all__") == "[]"
 
 
 def test_nothing_cites_files_outside_the_repository():
