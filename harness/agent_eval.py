@@ -75,3 +75,63 @@ def cp_row(
         if on_pair is not None:
             on_pair(row)
     return rows
+
+
+def pair_scores(a: Any, b: Any, names: tuple[str, str], games: int, seed: int) -> np.ndarray:
+    """float64[games]: ``a`` (in the row seat of the matrix's deal plan) with ``b``, greedy."""
+    deals, seat = deal_plan(games, seed)
+    return play_policy_games(a, b, deals, seat, names=names).astype(np.float64)
+
+
+def cp_with_code(ids: Sequence[str], games: int, seed: int, pool_matrix: Callable[[list[str]], Any], device="cpu"):
+    """The cross-play matrix (a :class:`~lh_bench.harness.pool.crossplay.CPMatrix`) of ``ids``, some of them code
+    (``MODULE:CLASS`` / ``FILE.py:CLASS``): the pool agents' pairs from ``pool_matrix(pool_ids)`` (the pool's
+    cached computation), every pair with a code agent played here on the same deal plan (a code agent with itself:
+    two instances). ``agent_hashes`` of a code agent is ``source:<sha256 of its source file>``."""
+    from .agent_loading import source_record
+    from .pool.crossplay import CPMatrix
+
+    ids = list(dict.fromkeys(ids))
+    code = [i for i in ids if ":" in i]
+    pool_ids = [i for i in ids if ":" not in i]
+    base = pool_matrix(pool_ids) if pool_ids else None
+    n = len(ids)
+    mean, sem = np.zeros((n, n)), np.zeros((n, n))
+    if base is not None:
+        at = [ids.index(i) for i in base.ids]
+        mean[np.ix_(at, at)], sem[np.ix_(at, at)] = base.mean, base.sem
+    agents = {i: load_agent(i, device=device) for i in ids}
+    for ci in code:
+        i = ids.index(ci)
+        for j, other in enumerate(ids):
+            if other in code and ids.index(other) < i:
+                continue  # that pair was played from the other side
+            partner = load_agent(other, device=device) if other == ci else agents[other]
+            s = pair_scores(agents[ci], partner, (ci, other), games, seed)
+            mean[i, j] = mean[j, i] = s.mean()
+            sem[i, j] = sem[j, i] = s.std(ddof=1) / np.sqrt(games) if games > 1 else 0.0
+    hashes = dict(base.agent_hashes or {}) if base is not None else {}
+    hashes.update({c: f"source:{source_record(c)['sha256']}" for c in code})
+    return CPMatrix(ids, mean, sem, games, seed, key="", agent_hashes=hashes)
+
+
+def place_in_matrix(rows: Sequence[dict], matrix: Any, exclude: str | None = None) -> dict | None:
+    """Where a CP row stands among the rows of ``matrix`` (a CPMatrix): ``mean`` (the row's mean over the partners
+    that are in the matrix, ``exclude`` left out), ``rank`` (1 = highest) among the ``of`` = N + 1 agents, each pool
+    agent's mean taken over the same partners except itself, and the pool agents just ``above`` and ``below``
+    (id, mean). None when no partner is in the matrix."""
+    scores = {r["partner"]: r["mean"] for r in rows if r["partner"] in matrix.ids and r["partner"] != exclude}
+    if not scores:
+        return None
+    cols = [matrix.ids.index(p) for p in scores]
+    own = float(np.mean(list(scores.values())))
+    others = []
+    for a, i in ((a, matrix.ids.index(a)) for a in matrix.ids):
+        js = [j for j in cols if j != i]
+        if js:
+            others.append((a, float(matrix.mean[i, js].mean())))
+    others.sort(key=lambda t: -t[1])
+    above = [t for t in others if t[1] > own]
+    below = [t for t in others if t[1] <= own]
+    return {"mean": own, "partners": len(scores), "rank": len(above) + 1, "of": len(others) + 1,
+            "above": above[-1] if above else None, "below": below[0] if below else None}  # fmt: skip

@@ -132,6 +132,24 @@ def resolve_factory(spec: str) -> Callable[..., Any]:
     return factory
 
 
+def source_record(spec: str) -> dict[str, str | None]:
+    """``{"file", "sha256"}`` of the source file that defines the class or factory of the code spec ``spec``
+    (importing it once, as building it would): what results.json records for an agent given as code. A module
+    whose file cannot be found (a builtin, a notebook's ``__main__``) has both None."""
+    import inspect
+
+    from lh_bench.files import sha256_file
+
+    factory = resolve_factory(spec)
+    try:
+        path = inspect.getsourcefile(factory) or inspect.getfile(factory)
+    except (TypeError, OSError):
+        path = None
+    if not path or not Path(path).is_file():
+        return {"file": None, "sha256": None}
+    return {"file": str(Path(path).resolve()), "sha256": sha256_file(path)}
+
+
 def load_policy(name: str, **kwargs: Any) -> Policy:
     """Build the policy named by the code spec ``name`` (see the module docstring); ``kwargs`` go to its constructor.
 

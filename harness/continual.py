@@ -62,8 +62,9 @@ import numpy as np
 from lh_bench.errors import LhBenchError
 from lh_bench.suite.engine import HanabiEngine
 
-from .agent_loading import load_policy, resolve_factory
+from .agent_loading import load_policy, resolve_factory, source_record
 from .checkpoints import KEEP_CHOICES, Checkpointer
+from .code_policy import is_code, is_shipped
 from .evaluate import evaluate_pair
 from .exploration import ExploringPartner
 from .learner import LEARNER_METHODS, is_multi_task
@@ -286,6 +287,11 @@ class ContinualHarness:
             few_shot=bool(self.spec.evaluation.few_shot),
             protocol=self.spec.protocol.as_dict(),
             learner_id=self.spec.learner.id,
+            code={
+                a: source_record(a)
+                for a in dict.fromkeys([settings.agent, *self.partner_ids, *self.held_out_ids, *self.held_out_seen_ids])
+                if is_code(a) and not is_shipped(a)  # lh-bench's own code is named by the manifest's commit
+            },
             groups=agent_groups(
                 self.partner_ids + self.held_out_ids + self.held_out_seen_ids + [self.spec.learner.id or ""]
             ),

@@ -72,7 +72,9 @@ class SeedState:
 class ResultsContext:
     """What the results of a run need besides the seed states.
 
-    ``groups``: agent id -> its pool family (None when unknown), for the learner's Intra-CP.
+    ``groups``: agent id -> its pool family (None when unknown), for the learner's Intra-CP. ``code``: for each
+    agent given as code other than lh-bench's own (the learner, partners, held-out agents), its source file and
+    that file's sha256.
     """
 
     task: dict
@@ -88,6 +90,7 @@ class ResultsContext:
     protocol: dict
     learner_id: str | None
     groups: Mapping[str, str | None]
+    code: Mapping[str, Mapping[str, str | None]] = field(default_factory=dict)
 
 
 def run_results(ctx: ResultsContext, states: Sequence[SeedState]) -> dict:
@@ -108,6 +111,7 @@ def run_results(ctx: ResultsContext, states: Sequence[SeedState]) -> dict:
         "held_out_seen": list(ctx.held_out_seen),
         "eval": dict(ctx.eval),
         "protocol": dict(ctx.protocol),
+        **({"code": {k: dict(v) for k, v in ctx.code.items()}} if ctx.code else {}),
         "per_seed": per_seed,
         "aggregate": aggregate(complete),
     }

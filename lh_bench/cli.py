@@ -40,6 +40,7 @@ COMMAND_TABLE = {
     "inspect": ("inspect", "convention analysis of an agent: action matrix PNG and fingerprint table"),
     "watch": ("watch", "play one game and write a step-through HTML page or a hanab.live JSON game"),
     "sweep": ("sweep", "run a grid of tasks x agents x seeds x budgets, resumable, locally or on Ray"),
+    "eval": ("evaluate", "an agent's cross-play row against the pool or given partners"),
 }
 
 
@@ -80,6 +81,8 @@ def command_module(name: str):  # noqa: C901 - one explicit import per command (
         from .commands import watch as m
     elif name == "sweep":
         from .commands import sweep as m
+    elif name == "eval":
+        from .commands import evaluate as m
     else:
         raise KeyError(name)
     return m

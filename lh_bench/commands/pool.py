@@ -23,7 +23,10 @@ def register(sub) -> None:
     q = what.add_parser("cp", help="compute the cross-play matrix (cached by content hash)")
     q.add_argument("--games", type=int, default=500, help="games per pair (default 500)")
     q.add_argument("--seed", type=int, default=0)
-    q.add_argument("--agents", nargs="+", help="pool ids (default: every agent)")
+    q.add_argument(
+        "--agents", nargs="+",
+        help="pool ids and your own policies (MODULE:CLASS, FILE.py:CLASS) (default: every pool agent)",
+    )  # fmt: skip
     q.add_argument("--out", help="write the mean matrix to this CSV (s.e.m. to *_sem.csv)")
     q.add_argument("--ship", action="store_true", help="write the default pool's shipped matrix (harness/pool/data/)")
     q.add_argument("--no-cache", action="store_true")
@@ -117,11 +120,22 @@ def cmd_cp(args) -> int:
         reuse = load_default_cp()
     from lh_bench.harness.executor import executor_from_args
 
+    if args.ship and any(":" in a for a in args.agents or []):
+        raise LhBenchError("--ship writes the pool's own matrix; it takes no code agents")
     with executor_from_args(args) as executor:
-        m = compute_cp(
-            pool, args.agents, args.games, args.seed, use_cache=not args.no_cache, quiet=args.quiet, reuse=reuse,
-            executor=executor,
-        )  # fmt: skip
+
+        def pool_matrix(ids):
+            return compute_cp(
+                pool, ids, args.games, args.seed, use_cache=not args.no_cache, quiet=args.quiet, reuse=reuse,
+                executor=executor,
+            )  # fmt: skip
+
+        if any(":" in a for a in args.agents or []):
+            from lh_bench.harness.agent_eval import cp_with_code
+
+            m = cp_with_code(args.agents, args.games, args.seed, pool_matrix)
+        else:
+            m = pool_matrix(args.agents)
     if args.ship:
         DEFAULT_CP_PATH.parent.mkdir(parents=True, exist_ok=True)
         m.to_csv(DEFAULT_CP_PATH, DEFAULT_SEM_PATH)
@@ -132,7 +146,7 @@ def cmd_cp(args) -> int:
         print(f"wrote {out}")
     if not (args.ship or args.out):
         n = len(m.ids)
-        print(f"cross-play of {n} agents, {m.games} games per pair, seed {m.seed}, key {m.key}")
+        print(f"cross-play of {n} agents, {m.games} games per pair, seed {m.seed}, key {m.key or '-'}")
         if n <= 12:
             print(tabulate(m.mean, headers=m.ids, showindex=m.ids, floatfmt=".2f"))
         else:
