@@ -6,7 +6,8 @@ Optional: needs the ``pettingzoo`` extra (Gymnasium >= 1.1); importing this modu
 - :class:`HanabiPartnerVectorEnv` (a ``gymnasium.vector.VectorEnv``): B games batched on one
   :class:`~lh_bench.suite.engine.HanabiEngine`, next-step autoreset (``metadata["autoreset_mode"]``).
 - :class:`HanabiPartnerEnv` (a ``gymnasium.Env``): the same with B = 1 and no autoreset (call ``reset`` after the
-  game ends); this is the one Gymnasium's ``check_env`` checks.
+  game ends); this is the one Gymnasium's ``check_env`` checks, and it passes with the defaults (its
+  ``action_space.sample()`` draws a legal move: :class:`LegalMoves`).
 
 One ``step`` is one move of the learner followed by the partner's reply, so the learner is on turn in every
 running game whenever ``step`` returns. Shapes for B games (2 players, HLE's rules):
@@ -40,6 +41,7 @@ with ``"random"``, are replaced by a random legal move (``infos["illegal_action"
 
 from __future__ import annotations
 
+import weakref
 from typing import Any
 
 import gymnasium
@@ -287,10 +289,33 @@ class HanabiPartnerVectorEnv(VectorEnv):
         pass
 
 
+class LegalMoves(spaces.Discrete):
+    """``Discrete(n)`` whose ``sample()`` without a mask draws among the moves legal now in ``env`` (its
+    ``_legal_now()`` int8[n]; any move when no game runs), so random agents and Gymnasium's ``check_env`` play
+    legal games. The env is held weakly; a pickled or deep-copied space samples like a plain ``Discrete``."""
+
+    def __init__(self, n: int, env: Any, seed: int | None = None):
+        super().__init__(n, seed=seed)
+        self._env = weakref.ref(env)
+
+    def sample(self, mask: np.ndarray | None = None, probability: np.ndarray | None = None) -> np.int64:
+        env = self._env() if self._env is not None else None
+        if mask is None and probability is None and env is not None:
+            now = np.asarray(env._legal_now(), dtype=np.int8)
+            if now.any():
+                mask = now
+        return super().sample(mask=mask, probability=probability)
+
+    def __getstate__(self) -> dict:
+        return {**super().__getstate__(), "_env": None}
+
+
 class HanabiPartnerEnv(gymnasium.Env):
     """One game of a learner seat against a fixed partner (B = 1, no autoreset); arguments as
     :class:`HanabiPartnerVectorEnv` less ``num_envs``. ``step`` returns a float reward and bools, ``info`` the
-    per-game entries of the vector env's infos (``action_mask`` int8[20], ``score``, ``seat``, ...)."""
+    per-game entries of the vector env's infos (``action_mask`` int8[20], ``score``, ``seat``, ...).
+    ``action_space`` is :class:`LegalMoves`: ``action_space.sample()`` is a legal move, so ``check_env`` passes with
+    the default ``illegal_action="raise"``."""
 
     metadata = {"render_modes": ["ansi"]}
 
@@ -305,13 +330,17 @@ class HanabiPartnerEnv(gymnasium.Env):
     ):
         self._vec = HanabiPartnerVectorEnv(1, partner, config, seat, encoding, illegal_action, render_mode)
         self.observation_space = self._vec.single_observation_space
-        self.action_space = self._vec.single_action_space
+        self.action_space = LegalMoves(self._vec.single_action_space.n, self)
         self.render_mode = render_mode
         self._over = True
 
     @property
     def engine(self) -> HanabiEngine:
         return self._vec.engine
+
+    def _legal_now(self) -> np.ndarray:
+        """int8[num_moves]: the learner's legal moves in the running game (zeros when none runs)."""
+        return self._vec._learner_mask()[0] if not self._over else np.zeros(self.action_space.n, dtype=np.int8)
 
     @staticmethod
     def _one(infos: dict[str, Any]) -> dict[str, Any]:

@@ -172,3 +172,17 @@ def test_sad_encoding_illegal_actions_and_render():
     assert int(single.engine.state.moves[0]) == 1  # the partner opened
     with pytest.raises(ValueError):
         HanabiPartnerVectorEnv(2, seat=2)
+
+
+def test_check_env_passes_on_the_default_env_and_samples_are_legal():
+    """The defaults raise on an illegal move; ``action_space.sample()`` draws legal moves, so the checker's random
+    steps never make one (without that, about one seed in three failed here)."""
+    for seed in range(10):
+        env = HanabiPartnerEnv()
+        env.action_space.seed(seed)
+        check_env(env)
+    env = HanabiPartnerEnv()
+    _, info = env.reset(seed=3)
+    legal = set(np.flatnonzero(info["action_mask"]).tolist())
+    assert {int(env.action_space.sample()) for _ in range(300)} <= legal
+    assert int(env.action_space.sample(mask=np.eye(20, dtype=np.int8)[19])) == 19  # an explicit mask still rules
