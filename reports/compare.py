@@ -12,7 +12,11 @@ names. For every matched group and every metric (a ``final`` key, /25 units; def
 - **regressed** if ``gain < -tol``; **improved** if ``gain > tol`` (a failure too with ``two_sided``, reported as
   **changed**: the baseline check uses it so that a silent change of scores fails until the baseline is
   regenerated); **ok** otherwise. A metric defined in the baseline and undefined (None) in NEW is **missing**
-  (a failure); a baseline group with no NEW counterpart is **missing** too.
+  (a failure, counted apart from the regressions); a baseline group with no NEW counterpart is **missing** too.
+
+Runs of different tasks (id, version) or budgets are not comparable: when each side holds one group and they
+differ there, :func:`compare_groups` refuses (``LhBenchError``, exit 2) unless ``force`` (then a note says what
+was compared with what).
 
 ``exact`` additionally compares every per-seed number that the scores consist of -- seed list, zero-shot and
 few-shot score matrices, the before row, the held-out rows and every ``final`` value -- within ``exact_tol``
@@ -26,6 +30,8 @@ import fnmatch
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+
+from lh_bench.errors import LhBenchError
 
 from .grouping import RunGroup, Stat, final_keys, final_stat
 from .tolerance import (
@@ -62,6 +68,11 @@ class Comparison:
     @property
     def failures(self) -> list[MetricCheck]:
         return [c for c in self.checks if c.status in FAILING]
+
+    @property
+    def missing_metrics(self) -> list[MetricCheck]:
+        """The failing checks of metrics the baseline has and NEW does not."""
+        return [c for c in self.checks if c.status == "missing"]
 
 
 def check_metric(base: Stat, new: Stat, abs_tol: float, k: float, lower_better: bool, two_sided: bool = False):
@@ -113,6 +124,7 @@ def compare_groups(
     two_sided: bool = False,
     exact: bool = False,
     exact_tol: float = DEFAULT_EXACT_TOL,
+    force: bool = False,
 ) -> Comparison:
     """Compare ``new`` against ``base`` (see the module docstring)."""
     tol = tolerance or Tolerance()
@@ -125,6 +137,11 @@ def compare_groups(
         if n is None:
             out.missing_groups.append(_name(b))
             continue
+        if n.key[:3] != b.key[:3] and not force:
+            raise LhBenchError(
+                f"NEW is {_name(n)} (task {n.task} v{n.task_version}), BASELINE {_name(b)} (task {b.task} "
+                f"v{b.task_version}): runs of different tasks or budgets; --force compares them anyway", 2
+            )  # fmt: skip
         if n.key != b.key:
             out.notes.append(f"comparing {_name(n)} against {_name(b)}")
         if n.incomplete:
@@ -211,9 +228,14 @@ def render_comparison(cmp: Comparison, show: str = "all") -> str:
         parts += [f"  {d}" for d in cmp.exact_diffs]
     parts += [f"note: {n}" for n in cmp.notes]
     n_fail = len(cmp.failures) + len(cmp.missing_groups) + (1 if cmp.exact_diffs else 0)
+    n_missing = len(cmp.missing_metrics)
+    beyond = len(cmp.failures) - n_missing
+    what = [f"{beyond} metric(s) beyond tolerance"] if beyond or not n_missing else []
+    what += [f"{n_missing} metric(s) missing in NEW"] if n_missing else []
+    what += ["missing runs"] if cmp.missing_groups else []
+    what += ["exact differences"] if cmp.exact_diffs else []
     verdict = (
-        f"FAIL: {n_fail} problem(s) ({len(cmp.failures)} metric(s) beyond tolerance"
-        f"{', missing runs' if cmp.missing_groups else ''}{', exact differences' if cmp.exact_diffs else ''})"
+        f"FAIL: {n_fail} problem(s) ({', '.join(what)})"
         if cmp.failed
         else f"PASS: {len(cmp.checks)} metric check(s) within tolerance"
     )

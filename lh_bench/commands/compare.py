@@ -39,6 +39,7 @@ def register(subparsers) -> None:
     p.add_argument("--exact", action="store_true", help="also fail on any per-seed score difference (same seeds)")
     p.add_argument("--exact-tol", type=float, default=DEFAULT_EXACT_TOL, help="tolerance of --exact")
     p.add_argument("--failures-only", action="store_true", help="list only the failing metrics")
+    p.add_argument("--force", action="store_true", help="compare runs of different tasks or budgets all the same")
     p.set_defaults(func=run)
 
 
@@ -76,6 +77,6 @@ def run(args: argparse.Namespace) -> int:
             print(f"lh-bench: note: {loaded.note()}", file=sys.stderr)
     new, base = group_runs(new_runs), group_runs(base_runs)
     cmp = compare_groups(new, base, args.metrics, tol, two_sided=args.two_sided, exact=args.exact,
-                         exact_tol=args.exact_tol)  # fmt: skip
+                         exact_tol=args.exact_tol, force=args.force)  # fmt: skip
     sys.stdout.write(render_comparison(cmp, "failures" if args.failures_only else "all"))
     return 1 if cmp.failed else 0

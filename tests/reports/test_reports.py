@@ -227,6 +227,21 @@ def test_compare_groups_finds_missing_runs_and_per_metric_tolerances():
     assert [c.status for c in cmp.checks] == ["regressed"]
     loose = compare_groups(new, base[:1], ["zero_shot.A"], Tolerance(per_metric={"zero_shot.*": 0.1}))
     assert not loose.failed and "PASS" in render_comparison(loose)
+    gone = group_runs([synthetic("m:ER", {1: final(a=0.5, inter_a=None), 2: final(a=0.5, inter_a=None)})])
+    cmp = compare_groups(gone, base[:1], ["zero_shot.A", "learner_cp.after.inter_cp"])
+    assert [c.status for c in cmp.checks] == ["ok", "missing"]
+    assert "FAIL: 1 problem(s) (1 metric(s) missing in NEW)" in render_comparison(cmp)
+
+
+def test_compare_refuses_other_tasks_unless_forced():
+    base = group_runs([synthetic("m:ER", {1: final(a=0.5)})])
+    other = group_runs([synthetic("m:ER", {1: final(a=0.5)}, task="u")])
+    with pytest.raises(LhBenchError, match="different tasks or budgets; --force compares them anyway"):
+        compare_groups(other, base, ["zero_shot.A"])
+    forced = compare_groups(other, base, ["zero_shot.A"], force=True)
+    assert not forced.failed and forced.notes == ["comparing ER @ u (smoke) against ER @ t (smoke)"]
+    renamed = group_runs([synthetic("m:ERCopy", {1: final(a=0.5)})])  # one group each side: another method is fine
+    assert not compare_groups(renamed, base, ["zero_shot.A"]).failed
 
 
 # ------------------------------------------------------------------------------------------ end to end
