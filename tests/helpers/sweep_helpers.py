@@ -45,11 +45,12 @@ def write_sweep(tmp: Path, agent: str = LEARNER, seeds=(3, 4)) -> Path:
 
 
 def comparable(results: dict) -> dict:
-    """``results`` without wall-clock fields (``seconds``, ``time``) and without the agent's name."""
+    """``results`` without wall-clock fields (``seconds``, ``time``) and without the agent's name and source
+    (``agent``, ``code``)."""
 
     def strip(x):
         if isinstance(x, dict):
-            return {k: strip(v) for k, v in x.items() if k not in ("seconds", "time", "agent")}
+            return {k: strip(v) for k, v in x.items() if k not in ("seconds", "time", "agent", "code")}
         if isinstance(x, list):
             return [strip(v) for v in x]
         return x
