@@ -49,7 +49,7 @@ from lh_bench.errors import LhBenchError, one_line
 from lh_bench.exit_codes import ENVIRONMENT
 from lh_bench.suite.engine import HanabiEngine
 
-from . import watchdog
+from . import threads, watchdog
 from .protocol import ENCODINGS
 
 MAX_STEPS = 1000  # no 2-player game lasts this long; reaching it means the engine never ended a game
@@ -105,6 +105,7 @@ def guarded_call(
     (it swallowed the signal, or ran outside the main thread) is reported when it returns, and one that does not
     return is ended by the installed :mod:`~lh_bench.harness.watchdog`, if any.
     """
+    threads.pin()  # torch's thread count, which a parallel Numba region may have changed
     limited = timeout is not None and timeout > 0
     use_alarm = limited and threading.current_thread() is threading.main_thread()
     dog = watchdog.active() if limited else None

@@ -24,7 +24,8 @@ class RunRequest:
     """What to run. ``task``: a task file or a shipped task's name; ``agent``: the learner's ``MODULE:CLASS`` /
     ``FILE.py:CLASS``; ``seeds``: None for the budget's ``runs`` seeds; ``overrides``: (``key.path``, value) pairs
     (``budget.KEY`` is the chosen budget's); ``learner_args``: keywords for the learner's constructor;
-    ``loggers``: extra loggers (``tensorboard``); ``out``: None for ``runs/ID-BUDGET-SEEDS``."""
+    ``loggers``: extra loggers (``tensorboard``); ``out``: None for ``runs/ID-BUDGET-SEEDS``; ``threads``: torch's
+    threads (None: :func:`~lh_bench.harness.threads.default_threads`)."""
 
     task: str | Path
     agent: str
@@ -39,6 +40,7 @@ class RunRequest:
     overrides: Sequence[tuple[str, Any]] = ()
     learner_args: Mapping[str, Any] = field(default_factory=dict)
     loggers: Sequence[str] = ()
+    threads: int | None = None
 
 
 def budget_key(key: str, budget: str) -> str:
@@ -53,7 +55,7 @@ def run_task(req: RunRequest, progress: Callable[[int, int, int], Any] | None = 
     at the end)."""
     from lh_bench.exit_codes import Terminated, classify
 
-    from . import preflight, watchdog
+    from . import preflight, threads, watchdog
     from .continual import ContinualHarness, RunSettings, check_learner_args
     from .run_dir import build_manifest
     from .run_log import TensorBoardLog, check_loggers
@@ -61,6 +63,7 @@ def run_task(req: RunRequest, progress: Callable[[int, int, int], Any] | None = 
 
     for seed in list(req.seeds or []) or [None]:
         preflight.check_arguments(seed, req.timeout)
+    split = threads.configure(req.threads)
     overrides = [(budget_key(k, req.budget), v) for k, v in req.overrides]
     learner_args = dict(req.learner_args)
     check_loggers(req.loggers)
@@ -78,7 +81,7 @@ def run_task(req: RunRequest, progress: Callable[[int, int, int], Any] | None = 
     def manifest() -> dict:
         return build_manifest(
             **identity, task_file=str(spec.path), task_sha256=spec.source_sha256, eval_seed=spec.seeds.eval,
-            device=req.device, timeout=req.timeout, created=time.time(), **extra,
+            device=req.device, timeout=req.timeout, created=time.time(), threads=split, **extra,
         )  # fmt: skip
 
     session = RunSession(out, req.resume, identity, spec.resolved(), manifest)

@@ -114,12 +114,14 @@ def run(
     allow_code: bool = False,
     timeout: float | None = None,
     keep_checkpoints: str = "task_ends",
+    threads: int | None = None,
 ) -> Results:
     """Train ``learner`` continually on ``task`` (a file or a shipped task's name) as ``lh-bench run`` does.
 
     ``seeds``: one seed, several (one run directory), or None for the budget's ``runs``; ``out``: the run
     directory (None: ``runs/ID-BUDGET-SEEDS``); ``overrides``: ``--set`` as a mapping (``{"budget.eval_games":
-    16}``); ``learner_args``: ``--learner-arg``; ``log``: ``("tensorboard",)``. Returns the run's :class:`Results`.
+    16}``); ``learner_args``: ``--learner-arg``; ``log``: ``("tensorboard",)``; ``threads``: ``--threads`` (torch's
+    threads for the rest of the process). Returns the run's :class:`Results`.
     """
     from lh_bench.harness.run_task import RunRequest, run_task
 
@@ -129,6 +131,7 @@ def run(
         task=task, agent=agent_spec(learner), budget=budget, seeds=None if seeds is None else list(seeds), out=out,
         resume=resume, device=device, timeout=timeout, allow_code=allow_code, keep_checkpoints=keep_checkpoints,
         overrides=list((overrides or {}).items()), learner_args=dict(learner_args or {}), loggers=list(log),
+        threads=threads,
     )  # fmt: skip
     _, path = run_task(request)
     return load_results(path)

@@ -30,6 +30,8 @@ def register(subparsers) -> None:
         "(default 8)",
     )
     agent.add_argument("--updates", type=int, default=2, help="--learner: updates per train call (default 2)")
+    agent.add_argument("--threads", type=int, default=None, metavar="N",
+                       help="torch threads (default LH_BENCH_TORCH_THREADS or 1; see docs/performance.md)")  # fmt: skip
     agent.set_defaults(func=run_agent)
     parser.set_defaults(func=lambda args: _usage(parser))
 
@@ -49,6 +51,9 @@ def run_agent(args: argparse.Namespace) -> int:
         raise LhBenchError(f"--games must be >= 1, got {args.games}", 2)
     if args.seed < 0:
         raise LhBenchError(f"--seed must be >= 0, got {args.seed}", 2)
+    from lh_bench.harness import threads
+
+    threads.configure(args.threads)
     if getattr(args, "learner", False):
         return run_learner(args)
     report = check_policy(lambda: load_agent(args.spec), games=args.games, seed=args.seed, name=args.spec)

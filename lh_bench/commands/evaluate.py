@@ -32,6 +32,8 @@ def register(sub) -> None:
     p.add_argument("--out", metavar="FILE", help="also write the row and the summary to FILE (.json or .csv)")
     p.add_argument("--heatmap", metavar="PNG", help="the shipped matrix with AGENT's row added, ordered by family")
     p.add_argument("--device", default="cpu", help="device of learned agents (cpu)")
+    p.add_argument("--threads", type=int, default=None, metavar="N",
+                   help="torch threads (default LH_BENCH_TORCH_THREADS or 1; see docs/performance.md)")  # fmt: skip
     p.set_defaults(func=run)
 
 
@@ -45,6 +47,9 @@ def run(args: argparse.Namespace) -> int:
         raise LhBenchError(f"--games must be >= 2, got {args.games}", 2)
     if args.seed < 0:
         raise LhBenchError(f"--seed must be >= 0, got {args.seed}", 2)
+    from lh_bench.harness import threads
+
+    threads.configure(args.threads)
     partners = [p for p in partner_ids(args.against) if p != args.agent]
     rows = cp_row(args.agent, partners + [args.agent], games=args.games, seed=args.seed, device=args.device)
     sp = rows.pop()["mean"]

@@ -72,6 +72,7 @@ def register(subparsers) -> None:
         help="numbered checkpoints to keep: all, those at task ends plus the latest (default), or the latest",
     )  # fmt: skip
     p.add_argument("--quiet", action="store_true", help="no progress display on stderr")
+    add_threads_argument(p)
     p.set_defaults(func=run)
 
 
@@ -85,11 +86,20 @@ def run(args: argparse.Namespace) -> int:
         timeout=args.timeout, allow_code=args.allow_code, keep_checkpoints=args.keep_checkpoints,
         overrides=parse_assignments(args.overrides, "--set"),
         learner_args=dict(parse_assignments(args.learner_args, "--learner-arg")),
-        loggers=[n.strip() for n in args.log.split(",") if n.strip()],
+        loggers=[n.strip() for n in args.log.split(",") if n.strip()], threads=args.threads,
     )  # fmt: skip
     results, path = run_task(request, progress=None if args.quiet else Progress)
     print(summary(results, path))
     return 0
+
+
+def add_threads_argument(p: argparse.ArgumentParser) -> None:
+    """``--threads N``: torch's intra-op threads for the learner and learned agents (lh_bench.harness.threads)."""
+    p.add_argument(
+        "--threads", type=int, default=None, metavar="N",
+        help="torch threads for learners and learned agents (default LH_BENCH_TORCH_THREADS or 1; Numba keeps its "
+        "own); see docs/performance.md",
+    )  # fmt: skip
 
 
 def parse_seeds(items: list[str]) -> list[int]:
