@@ -35,12 +35,17 @@ The partner is any :class:`~lh_bench.harness.protocol.Policy` (or a spec for
 games (answering the no-op where it is not on turn), ``first`` marking a row's first step of a new game; it is
 put in ``"eval"`` mode where it has ``set_mode``.
 
+Threads: the first env of a process gives torch one intra-op thread for the rest of the process unless
+:func:`lh_bench.harness.threads.configure` was called before (``LH_BENCH_TORCH_THREADS`` sets the count), and the
+count is put back before every partner call (docs/performance.md).
+
 Illegal learner actions raise :class:`~lh_bench.suite.engine.EngineInputError` (``illegal_action="raise"``) or,
 with ``"random"``, are replaced by a random legal move (``infos["illegal_action"]`` marks the rows).
 """
 
 from __future__ import annotations
 
+import warnings
 import weakref
 from typing import Any
 
@@ -50,6 +55,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from lh_bench.harness import threads
 from lh_bench.harness.play import Observer, validate_actions
 from lh_bench.suite.engine import EngineInputError, HanabiEngine
 from lh_bench.suite.rules import TRUNCATED, GameConfig
@@ -112,6 +118,8 @@ class HanabiPartnerVectorEnv(VectorEnv):
         self.num_envs = int(num_envs)
         self.seat_mode, self.encoding = seat, encoding
         self.illegal_action, self.render_mode = illegal_action, render_mode
+        if threads.configured() is None:  # torch's threads for a learned partner (and the caller's networks)
+            threads.configure(warn=lambda line: warnings.warn(line, stacklevel=3))
         self.partner_name, self.partner = _make_partner(partner)
         if hasattr(self.partner, "set_mode"):
             self.partner.set_mode("eval")
@@ -168,6 +176,7 @@ class HanabiPartnerVectorEnv(VectorEnv):
         obs = self._observer.observe()
         mask = eng.legal_mask()
         lg = mask[rows, pseat]
+        threads.pin()
         out = self.partner.act(obs[self.partner.encoding][rows, pseat], lg, self._partner_first.copy())
         p_act = validate_actions(self.partner_name, "partner", out, lg)
         self._partner_first[:] = False

@@ -28,6 +28,7 @@ def _slug(spec: str) -> str:
 
 
 def cmd_inspect(args) -> int:
+    from lh_bench.harness import threads
     from lh_bench.harness.inspect_agent import fingerprint_markdown, inspect_agent, write_report
 
     if args.games < 1:
@@ -39,6 +40,7 @@ def cmd_inspect(args) -> int:
     out = args.out
     if out is None:
         out = f"inspect-{_slug(args.agent)}" + (f"-with-{_slug(args.partner)}" if args.partner else "")
+    threads.configure()
     result = inspect_agent(args.agent, args.partner, games=args.games, seed=args.seed, batch=args.batch)
     paths = write_report(result, out)
     print(fingerprint_markdown(result))

@@ -29,6 +29,7 @@ def register(sub) -> None:
 
 
 def cmd_watch(args) -> int:
+    from lh_bench.harness import threads
     from lh_bench.reports.game_viewer import game_page_html, hanablive_json, record_game
 
     if args.seed < 0:
@@ -38,6 +39,7 @@ def cmd_watch(args) -> int:
         raise LhBenchError(f"--out {out} is a folder; give a file name")
     if not out.parent.exists():
         raise LhBenchError(f"--out: folder {out.parent} does not exist")
+    threads.configure()
     record = record_game(args.agents[0], args.agents[1], args.seed)
     if args.format == "html":
         text = game_page_html(record)

@@ -49,3 +49,15 @@ def test_bad_thread_counts_are_one_line(restore_torch_threads, monkeypatch):
     monkeypatch.setenv(threads.ENV, "many")
     with pytest.raises(LhBenchError, match="LH_BENCH_TORCH_THREADS='many': expected a positive integer"):
         threads.configure()
+
+
+def test_the_gym_env_pins_torch_unless_the_caller_did(restore_torch_threads, monkeypatch):
+    pytest.importorskip("gymnasium")
+    from lh_bench.harness.envs.gym_env import HanabiPartnerEnv
+
+    monkeypatch.delenv(threads.ENV, raising=False)
+    HanabiPartnerEnv("piers")
+    assert threads.configured() == 1 == torch.get_num_threads()
+    threads.configure(2)
+    HanabiPartnerEnv("piers")  # the caller's own choice stays
+    assert threads.configured() == 2
