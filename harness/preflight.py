@@ -8,7 +8,8 @@
 - :func:`check_memory`: the chosen budget fits this machine's memory (:func:`~lh_bench.harness.resources.
   memory_problem`);
 - :func:`check_agents`: the learner built once (its constructor limited by ``--timeout`` like every other
-  call; its ``state_dict()`` taken and serialised as a checkpoint would be), and every partner and held-out agent
+  call; its ``state_dict()`` taken and serialised as a checkpoint would be; a warning on stderr when it plays in
+  another encoding than the task's), and every partner and held-out agent
   built once (pool weights checked against their sha256). The global random generators are restored afterwards,
   so a run's results do not depend on the check.
 
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -141,6 +143,10 @@ def check_agents(
     saved = global_rng_states()
     try:
         learner = learner_factory(agent, spec, budget, device, learner_kwargs, timeout)(seed)
+        if getattr(learner, "encoding", spec.encoding) != spec.encoding:
+            print(f"lh-bench: warning: agent {agent!r} plays in encoding {learner.encoding!r}, the task's is "
+                  f"{spec.encoding!r} (the task's learner and the baselines see {spec.encoding!r}; a constructor "
+                  "that takes the 'encoding' keyword follows the task)", file=sys.stderr)  # fmt: skip
         where = f"seed {seed}, before training"
         sd = guarded_call(agent, where, "state_dict", learner.state_dict, timeout=timeout)
         if not isinstance(sd, Mapping):

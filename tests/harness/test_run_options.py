@@ -104,3 +104,13 @@ def test_log_tensorboard_writes_event_files_per_seed(tmp_path, capsys):
     tags = set(acc.Tags()["scalars"])
     assert {"train/train_score", "zero_shot/piers", "zero_shot/iggi", "few_shot/initial_self"} <= tags
     assert [s.step for s in acc.Scalars("train/train_score")] == [1, 2]  # the global epoch of each task's epoch
+
+
+def test_a_learner_in_another_encoding_than_the_tasks_is_warned_about(tmp_path, capsys):
+    task = write_task(tmp_path / "t.yaml")  # encoding hle
+    out = tmp_path / "run"
+    assert _run(task, out, "--set", "encoding=sad", "--set", "budget.epochs_per_task=1") == 0
+    err = capsys.readouterr().err
+    assert "plays in encoding 'hle', the task's is 'sad'" in err
+    init = json.loads((out / "manifest.json").read_text())["learner_init"]["3"]
+    assert init["encoding"] == "hle" and "not the task's 'sad'" in init["encoding_note"]
