@@ -8,25 +8,28 @@ A sweep file (YAML, read by :mod:`lh_bench.yaml_io`: safe and bounded)::
     budgets: [smoke]         # optional: budget presets (default [smoke])
     device: cpu              # optional: handed to the learner and learned partners (cuda: Ray jobs ask for a GPU)
     timeout: null            # optional: per-call limit on the learner, in seconds
+    learner_args: {hidden: [32, 64], lr: 0.001}   # optional: constructor keywords; a list is an axis of the grid
+                             # (a list-valued keyword: a list of lists, [[64, 64]])
 
 Each cell is keyed by :func:`cell_key`, a content hash of (resolved task spec, agent, seed, budget, code version =
-``lh_bench.__version__`` + git commit when available), and runs in its own run directory ``OUT/cells/<key>/``
-(:mod:`lh_bench.harness.run_dir`: spec, manifest, checkpoints, ``results.json``). A cell whose ``results.json``
-says ``complete`` is skipped, an unfinished one is resumed from its last checkpoint, so a sweep is idempotent and
-resumable, and the same cell is never run twice across sweeps that share ``OUT``: a cell's directory is locked
-while a process runs it (:mod:`lh_bench.harness.run_session`). Cells are executor jobs
-(:mod:`lh_bench.harness.executor`); a cell's results do not depend on the backend or the worker count. Learners
-that are not lh-bench's own code, and code partners of the tasks, run only with ``lh-bench sweep --allow-code``
-(:func:`code_problems`).
+``lh_bench.__version__`` + git commit when available, and the cell's learner arguments when it has any), and runs in
+its own run directory ``OUT/cells/<key>/`` (:mod:`lh_bench.harness.run_dir`: spec, manifest, checkpoints,
+``results.json``). A cell whose ``results.json`` says ``complete`` is skipped, an unfinished one is resumed from its
+last checkpoint, so a sweep is idempotent and resumable, and the same cell is never run twice across sweeps that
+share ``OUT``: a cell's directory is locked while a process runs it (:mod:`lh_bench.harness.run_session`). Cells are
+executor jobs (:mod:`lh_bench.harness.executor`); a cell's results do not depend on the backend or the worker count.
+Learners that are not lh-bench's own code, and code partners of the tasks, run only with ``lh-bench sweep
+--allow-code`` (:func:`code_problems`).
 """
 
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import time
 import warnings
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +37,7 @@ from lh_bench.errors import LhBenchError
 from lh_bench.version import __version__
 from lh_bench.yaml_io import YamlError, load_yaml_file
 
-SWEEP_KEYS = ("tasks", "agents", "seeds", "budgets", "device", "timeout")
+SWEEP_KEYS = ("tasks", "agents", "seeds", "budgets", "device", "timeout", "learner_args")
 CELL_FILE = "cell.json"
 
 
@@ -51,6 +54,7 @@ class Cell:
     device: str
     timeout: float | None
     dir: str  # the cell's run directory
+    learner_args: dict = field(default_factory=dict)  # keywords for the learner's constructor
 
 
 @dataclass(frozen=True)
@@ -62,6 +66,7 @@ class Sweep:
     budgets: tuple[str, ...]
     device: str
     timeout: float | None
+    learner_args: tuple[dict, ...] = ({},)  # one dict per point of the learner-argument grid
 
 
 # ------------------------------------------------------------------------------------------ the sweep file
@@ -124,7 +129,16 @@ def load_sweep(path: str | Path) -> Sweep:
     timeout = data.get("timeout")
     if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, int | float) or timeout <= 0):
         fail("timeout", "expected a number of seconds > 0 (or null)")
-    return Sweep(path, tuple(tasks), agents, seeds, budgets, device, None if timeout is None else float(timeout))
+    grid = data.get("learner_args", {})
+    if not isinstance(grid, dict) or not all(isinstance(k, str) and k for k in grid):
+        fail("learner_args", "expected a mapping of keyword -> value or list of values")
+    axes = [(k, v if isinstance(v, list) else [v]) for k, v in grid.items()]
+    for k, values in axes:
+        if not values:
+            fail(f"learner_args.{k}", "an empty list of values")
+    points = tuple(dict(zip([k for k, _ in axes], combo)) for combo in itertools.product(*(v for _, v in axes)))
+    timeout = None if timeout is None else float(timeout)
+    return Sweep(path, tuple(tasks), agents, seeds, budgets, device, timeout, points)
 
 
 def code_problems(sweep: Sweep, allow_code: bool) -> list[str]:
@@ -157,10 +171,13 @@ def code_version() -> dict:
     return {"lh_bench": __version__, "git": git("rev-parse", "HEAD")}
 
 
-def cell_key(resolved_spec: dict, agent: str, seed: int, budget: dict, code: dict) -> str:
-    """The content hash (24 hex digits) that names a cell."""
+def cell_key(
+    resolved_spec: dict, agent: str, seed: int, budget: dict, code: dict, learner_args: dict | None = None
+) -> str:
+    """The content hash (24 hex digits) that names a cell (learner arguments count only when there are any)."""
+    extra = {"learner_args": learner_args} if learner_args else {}
     blob = json.dumps(
-        {"spec": resolved_spec, "agent": agent, "seed": int(seed), "budget": budget, "code": code},
+        {"spec": resolved_spec, "agent": agent, "seed": int(seed), "budget": budget, "code": code, **extra},
         sort_keys=True,
         separators=(",", ":"),
     )
@@ -176,25 +193,24 @@ def _load_spec(task: str | Path):
 
 
 def expand(sweep: Sweep, out: str | Path) -> list[Cell]:
-    """Every cell of the grid, in order tasks x agents x budgets x seeds."""
+    """Every cell of the grid, in order tasks x (agents x learner arguments) x budgets x seeds."""
     code = code_version()
     cells, seen = [], set()
     for task in sweep.tasks:
         spec = _load_spec(task)
         resolved = spec.resolved()
-        for agent in sweep.agents:
+        for agent, args in itertools.product(sweep.agents, sweep.learner_args):
             for name in sweep.budgets:
                 budget = spec.budget(name)
                 seeds = sweep.seeds if sweep.seeds is not None else spec.seeds.train[: budget.runs]
                 for seed in seeds:
-                    key = cell_key(resolved, agent, seed, {"name": name, **budget.as_dict()}, code)
+                    key = cell_key(resolved, agent, seed, {"name": name, **budget.as_dict()}, code, args)
                     if key in seen:
                         continue
                     seen.add(key)
                     d = Path(out).resolve() / "cells" / key
-                    cells.append(
-                        Cell(key, str(task), spec.id, agent, int(seed), name, sweep.device, sweep.timeout, str(d))
-                    )
+                    cells.append(Cell(key, str(task), spec.id, agent, int(seed), name, sweep.device, sweep.timeout,
+                                      str(d), dict(args)))  # fmt: skip
     return cells
 
 
@@ -242,13 +258,16 @@ def _run(cell: Cell) -> dict:
     killed, is started again); a failure marks the cell's results.json failed (:class:`RunSession`)."""
     from lh_bench.files import atomic_write_json
 
-    from .continual import ContinualHarness, RunSettings
+    from .continual import ContinualHarness, RunSettings, check_learner_args
     from .run_dir import build_manifest
     from .run_session import RunSession
 
     spec = _load_spec(cell.task)
     budget = spec.budget(cell.budget)
     identity = {"task": spec.id, "agent": cell.agent, "budget": budget.name, "seeds": [cell.seed]}
+    if cell.learner_args:
+        check_learner_args(cell.agent, cell.learner_args)
+        identity["learner_args"] = dict(cell.learner_args)
 
     def manifest() -> dict:
         return build_manifest(
@@ -261,8 +280,9 @@ def _run(cell: Cell) -> dict:
         if not session.resume:
             atomic_write_json(Path(cell.dir) / CELL_FILE, asdict(cell))
         settings = RunSettings(
-            spec=spec, budget=budget, agent=cell.agent, seeds=[cell.seed], device=cell.device, timeout=cell.timeout
-        )
+            spec=spec, budget=budget, agent=cell.agent, seeds=[cell.seed], device=cell.device, timeout=cell.timeout,
+            learner_kwargs=dict(cell.learner_args),
+        )  # fmt: skip
         return ContinualHarness(settings, run_dir).run(resume=session.resume)
 
 
@@ -304,10 +324,17 @@ def summary_rows(cells: list[Cell], outcomes: list[dict]) -> list[list[Any]]:
     for c, o in zip(cells, outcomes):
         m = o.get("metrics") or {}
         rows.append(
-            [c.key[:12], c.task_id, c.agent.rpartition(":")[2], c.budget, c.seed, o["status"],
+            [c.key[:12], c.task_id, agent_label(c.agent, c.learner_args), c.budget, c.seed, o["status"],
              m.get("zero_shot.A"), m.get("zero_shot.F"), o.get("error", "")]
         )  # fmt: skip
     return rows
+
+
+def agent_label(agent: str, learner_args: dict | None = None) -> str:
+    """The class name of ``agent``, with its learner arguments: ``MLPLearner[hidden=32]``."""
+    name = agent.rpartition(":")[2]
+    args = ",".join(f"{k}={v}" for k, v in sorted((learner_args or {}).items()))
+    return f"{name}[{args}]" if args else name
 
 
 SUMMARY_HEADERS = ["cell", "task", "agent", "budget", "seed", "status", "A", "F", "error"]

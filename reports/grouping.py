@@ -51,17 +51,20 @@ def _optimizer_from_manifest(manifest: Mapping) -> str | None:
 
 
 def method_of(agent: str, manifest: Mapping | None = None) -> tuple[str, str]:
-    """(method, optimizer) of a learner spec ``MODULE:CLASS`` / ``FILE.py:CLASS`` (see the module docstring)."""
+    """(method, optimizer) of a learner spec ``MODULE:CLASS`` / ``FILE.py:CLASS`` (see the module docstring); a run
+    given learner arguments (the manifest's ``learner_args``) is its own method, ``MLPLearner[hidden=32]``."""
     cls = agent.rpartition(":")[2] or agent
     opt = _optimizer_from_manifest(manifest or {})
     if opt is None and cls.endswith("SGD") and len(cls) > 3:
         opt = "sgd"
+    args = (manifest or {}).get("learner_args") if isinstance(manifest, Mapping) else None
+    suffix = f"[{','.join(f'{k}={v}' for k, v in sorted(args.items()))}]" if isinstance(args, Mapping) and args else ""
     if opt is None:
-        return cls, NO_OPTIMIZER
+        return cls + suffix, NO_OPTIMIZER
     shown = OPTIMIZER_NAMES.get(opt.lower(), opt)
     if shown == "SGD" and cls.endswith("SGD") and len(cls) > 3:
         cls = cls[:-3]
-    return cls, shown
+    return cls + suffix, shown
 
 
 def initial_loaded(manifest: Mapping | None) -> bool:

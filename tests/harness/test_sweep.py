@@ -94,6 +94,8 @@ def test_cp_blocks_give_the_same_numbers_inline_and_on_two_workers():
         ("tasks: [tiny.yaml]\nagents: [a:B]\ntimeout: -1\n", "timeout: expected"),
         ("tasks: [tiny.yaml\n", "invalid YAML"),
         ("- 1\n", "expected a mapping"),
+        ("tasks: [tiny.yaml]\nagents: [a:B]\nlearner_args: [1]\n", "learner_args: expected a mapping"),
+        ("tasks: [tiny.yaml]\nagents: [a:B]\nlearner_args: {lr: []}\n", "learner_args.lr: an empty list"),
     ],
 )
 def test_bad_sweep_files_give_one_line_errors(tmp_path, text, message):
@@ -121,6 +123,28 @@ def test_cell_keys_change_with_every_ingredient(tmp_path):
         base[:4] + ({"lh_bench": "0.1.0", "git": "abc"},),
     ]
     assert len({sw.cell_key(*v) for v in variants} | {key}) == 6
+    assert sw.cell_key(*base, {}) == key  # no learner arguments: the key of a sweep without them
+    assert sw.cell_key(*base, {"lr": 0.1}) not in {key, sw.cell_key(*base, {"lr": 0.2})}
+
+
+def test_learner_args_are_an_axis_of_the_grid_and_reach_the_learner(tmp_path):
+    import yaml
+
+    path = write_sweep(tmp_path, seeds=(3,))
+    data = yaml.safe_load(path.read_text())
+    path.write_text(yaml.safe_dump({**data, "learner_args": {"epsilon": [0.0, 0.5], "gamma": 0.9}}))
+    sweep = sw.load_sweep(path)
+    assert sweep.learner_args == ({"epsilon": 0.0, "gamma": 0.9}, {"epsilon": 0.5, "gamma": 0.9})
+    cells = sw.expand(sweep, tmp_path / "out")
+    assert [c.learner_args for c in cells] == list(sweep.learner_args) and len({c.key for c in cells}) == 2
+    outcomes = sw.run_sweep(cells, get_executor("local", 1), tmp_path / "out")
+    assert [o["status"] for o in outcomes] == ["done", "done"], outcomes
+    manifests = [json.loads((Path(c.dir) / "manifest.json").read_text()) for c in cells]
+    assert [m["learner_args"] for m in manifests] == list(sweep.learner_args)
+    results = [json.loads((Path(c.dir) / "results.json").read_text()) for c in cells]
+    assert results[0]["per_seed"][0]["zero_shot"] != results[1]["per_seed"][0]["zero_shot"]  # other exploration
+    rows = sw.summary_rows(cells, outcomes)
+    assert [r[2] for r in rows] == ["LinearQLearner[epsilon=0.0,gamma=0.9]", "LinearQLearner[epsilon=0.5,gamma=0.9]"]
 
 
 # ------------------------------------------------------------------------------------------ sweeps

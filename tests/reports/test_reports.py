@@ -102,6 +102,7 @@ def test_method_names_and_optimizer():
     assert method_of("x.py:EWCOnline", {"learner_init": {"3": {"cl": {"optimizer": "adam"}}}}) == ("EWCOnline", "Adam")
     assert method_of("m:NaiveSGD", {"learner_init": {"1": {"cl": {"optimizer": "sgd"}}}}) == ("Naive", "SGD")
     assert method_of("lh_bench.agents.linear_q:LinearQLearner") == ("LinearQLearner", "-")
+    assert method_of("x.py:MLP", {"learner_args": {"lr": 0.1, "hidden": 8}}) == ("MLP[hidden=8,lr=0.1]", "-")
 
 
 def test_seeds_of_one_method_are_pooled_across_runs():
