@@ -10,6 +10,9 @@ budget):
 - ``cp_SLUG_METHOD`` (Figure 2): the learner's scores (points, mean over seeds) before (top) and after (bottom)
   continual training, with its partners and its initial self, (A) / (D), and with the held-out agents, (C) /
   (E); (B) the partners' cross-play among themselves, from the shipped pool matrix when it holds them all.
+- ``train_SLUG_METHOD``: training over epochs, one panel per value of the seeds' ``train`` records (the epoch's
+  training score and each diagnostic the learner's ``train`` returned: losses, ...), mean over seeds with the
+  range of the seeds, task boundaries dashed (at most :data:`MAX_TRAIN_PANELS` panels).
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ PANELS = (("current", "current score ↑"), ("A", "average score A ↑"), ("F", 
           ("FT", "average future score FT ↑"))  # fmt: skip
 MODES = (("zero_shot", "zero-shot"), ("few_shot", "few-shot"))
 FORMATS = ("png", "pdf")
+MAX_TRAIN_PANELS = 8
 
 
 def _mpl():
@@ -245,6 +249,54 @@ def plot_cp(group: RunGroup, out_dir: Path, stem: str, cp=None) -> list[Path]:
 
 
 # ------------------------------------------------------------------------------------------ all
+def training_curves(group: RunGroup) -> dict[str, np.ndarray]:
+    """Value name -> float[S, E]: each complete seed's ``train`` records (epoch order), for the names every seed
+    has at every epoch (``score`` first); the seeds are cut to the shortest record."""
+    records = [s.get("train") or [] for s in group.seeds]
+    if not records or not all(records):
+        return {}
+    n = min(len(r) for r in records)
+    names = [k for k in records[0][0] if k not in ("task", "epoch")]
+    out = {}
+    for name in sorted(names, key=lambda k: (k != "score", k)):
+        try:
+            vals = np.array([[float(e[name]) for e in r[:n]] for r in records], dtype=np.float64)
+        except (KeyError, TypeError, ValueError):
+            continue
+        out[name] = vals
+    return out
+
+
+def plot_training(group: RunGroup, out_dir: Path, stem: str, smooth_window: int = 1) -> list[Path]:
+    """Training score and diagnostics against the epoch (see the module docstring); [] without records."""
+    curves = dict(list(training_curves(group).items())[:MAX_TRAIN_PANELS])
+    if not curves:
+        return []
+    Figure, Canvas = _mpl()
+    cols = min(4, len(curves))
+    rows = -(-len(curves) // cols)
+    fig = Figure(figsize=(4 * cols, 3.2 * rows))
+    Canvas(fig)
+    axes = fig.subplots(rows, cols, squeeze=False)
+    tasks = [e["task"] for e in (group.seeds[0].get("train") or [])]
+    bounds = [i + 0.5 for i in range(1, len(tasks)) if tasks[i] != tasks[i - 1]]
+    for ax, (name, vals) in zip(axes.flat, curves.items()):
+        x = np.arange(1, vals.shape[1] + 1)
+        ax.plot(x, smooth(vals.mean(axis=0), smooth_window), linewidth=1.5)
+        if vals.shape[0] > 1:
+            ax.fill_between(x, vals.min(axis=0), vals.max(axis=0), alpha=0.2, linewidth=0)
+        for b in bounds:
+            ax.axvline(b, color="grey", linestyle="--", linewidth=0.8)
+        ax.set_title("training score (points)" if name == "score" else name, fontsize=10)
+        ax.set_xlabel("epoch")
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(curves) :]:
+        ax.set_visible(False)
+    fig.suptitle(f"{group.label} on {group.task} ({group.budget}): training, {group.n} seed(s)", fontsize=11)
+    fig.tight_layout(rect=(0, 0, 1, 0.94))
+    return _save(fig, out_dir, stem)
+
+
 def write_figures(groups: Sequence[RunGroup], out_dir: str | Path, smooth_window: int = 1, cp=None) -> list[Path]:
     """Every figure of the module docstring for ``groups``; returns the files written (PNG and PDF)."""
     out_dir = Path(out_dir)
@@ -255,4 +307,5 @@ def write_figures(groups: Sequence[RunGroup], out_dir: str | Path, smooth_window
         written += plot_gis(gs, out_dir, f"gis_{tslug}")
         for g in gs:
             written += plot_cp(g, out_dir, f"cp_{tslug}_{slug(g.label)}", cp)
+            written += plot_training(g, out_dir, f"train_{tslug}_{slug(g.label)}", smooth_window)
     return written

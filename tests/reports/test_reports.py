@@ -361,12 +361,24 @@ def test_figures(runs, tmp_path):
     assert (
         main(["report", str(runs["lq"]), str(runs["er3"]), str(runs["er4"]), "--tables", "", "--figures", str(d)]) == 0
     )
-    stems = {"online_t-cl-smoke", "gis_t-cl-smoke", "cp_t-cl-smoke_LinearQLearner", "cp_t-cl-smoke_ER-SGD"}
+    stems = {"online_t-cl-smoke", "gis_t-cl-smoke", "cp_t-cl-smoke_LinearQLearner", "cp_t-cl-smoke_ER-SGD",
+             "train_t-cl-smoke_LinearQLearner", "train_t-cl-smoke_ER-SGD"}  # fmt: skip
     for stem in stems:
         png, pdf = d / f"{stem}.png", d / f"{stem}.pdf"
         assert png.read_bytes().startswith(PNG_MAGIC) and png.stat().st_size > 5000
         assert pdf.read_bytes().startswith(b"%PDF") and pdf.stat().st_size > 1000
     assert len(list(d.iterdir())) == 2 * len(stems)
+
+
+def test_training_curves_hold_every_value_of_every_seed(runs):
+    from lh_bench.reports.figures import training_curves
+    from lh_bench.reports.results_io import load_sources
+
+    er = next(g for g in group_runs(load_sources([runs["er3"], runs["er4"]])) if g.method == "ER")
+    curves = training_curves(er)
+    assert list(curves)[0] == "score" and "loss" in curves
+    first = er.seeds[0]["train"]
+    assert curves["loss"].shape == (er.n, len(first)) and list(curves["loss"][0]) == [e["loss"] for e in first]
 
 
 def test_compare_identical_passes_and_perturbed_fails(runs, tmp_path, capsys):
