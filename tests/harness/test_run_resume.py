@@ -19,8 +19,8 @@ def _results(path):
 
 
 def _metrics(results):
-    """Everything but the agent's name (which differs between a learner and its broken subclass)."""
-    return {k: v for k, v in results.items() if k != "agent"}
+    """Everything but the agent's name and source (which differ between a learner and its broken subclass)."""
+    return {k: v for k, v in results.items() if k not in ("agent", "code")}
 
 
 def _wait_for(path, proc, timeout=240.0):
