@@ -51,9 +51,14 @@ def run(args: argparse.Namespace) -> int:
 
     threads.configure(args.threads)
     partners = [p for p in partner_ids(args.against) if p != args.agent]
+    if not partners:
+        raise LhBenchError(f"--against: no partner besides {args.agent} itself (its self-play is always played)", 2)
+    shipped = load_default_cp()
+    if args.heatmap and not set(shipped.ids) <= set(partners) | {args.agent}:
+        missing = sorted(set(shipped.ids) - set(partners) - {args.agent})
+        raise LhBenchError(f"--heatmap needs --against pool (no score with {', '.join(missing[:3])}, ...)", 2)
     rows = cp_row(args.agent, partners + [args.agent], games=args.games, seed=args.seed, device=args.device)
     sp = rows.pop()["mean"]
-    shipped = load_default_cp()
     comparable = (args.games, args.seed) == (shipped.games, shipped.seed)
     place = place_in_matrix(rows, shipped, exclude=args.agent) if comparable else None
     table = [[r["partner"], r["mean"], r["sem"], r["perfect_rate"]] for r in rows]
@@ -102,9 +107,7 @@ def _heatmap(path: str, agent: str, rows: list, sp: float, shipped) -> None:
     from lh_bench.reports.heatmap import plot_cp_heatmap
 
     scores = {r["partner"]: r["mean"] for r in rows}
-    missing = [i for i in shipped.ids if i not in scores]
-    if missing:
-        raise LhBenchError(f"--heatmap needs --against pool (no score with {', '.join(missing[:3])}, ...)", 2)
+    scores[agent] = sp  # a pool agent evaluated against the pool: its own row's diagonal
     n = len(shipped.ids)
     M = np.zeros((n + 1, n + 1))
     M[:n, :n] = shipped.mean

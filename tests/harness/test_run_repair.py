@@ -19,7 +19,8 @@ BROKEN = "cl_helpers:RaisingLearner"
 
 
 def _metrics(results):
-    return {k: v for k, v in results.items() if k != "agent"}
+    """Everything but the agent's name and source (a broken subclass of the reference learner differs there)."""
+    return {k: v for k, v in results.items() if k not in ("agent", "code")}
 
 
 @pytest.fixture(scope="module")

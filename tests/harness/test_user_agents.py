@@ -58,6 +58,10 @@ def test_eval_prints_and_saves_the_row_and_its_place(tmp_path, capsys):
     assert [r["mean"] for r in saved["rows"]] == [r["mean"] for r in piers]  # it plays as piers does
     assert main(["eval", USER, "--against", "nobody", "--games", "4"]) == 2
     assert "agent 'nobody': unknown pool id" in capsys.readouterr().err
+    assert main(["eval", "piers", "--against", "piers", "--games", "4"]) == 2
+    assert "no partner besides piers itself" in capsys.readouterr().err
+    assert main(["eval", USER, "--against", "iggi", "--games", "4", "--heatmap", str(tmp_path / "h.png")]) == 2
+    assert "--heatmap needs --against pool" in capsys.readouterr().err and not (tmp_path / "h.png").exists()
 
 
 def test_place_in_matrix_ranks_a_row_among_the_pool_rows():
