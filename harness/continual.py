@@ -62,8 +62,9 @@ import numpy as np
 from lh_bench.errors import LhBenchError
 from lh_bench.suite.engine import HanabiEngine
 
-from .agent_loading import load_policy, resolve_factory
+from .agent_loading import load_policy, resolve_factory, source_record
 from .checkpoints import KEEP_CHOICES, Checkpointer
+from .code_policy import is_code, is_shipped
 from .evaluate import evaluate_pair
 from .exploration import ExploringPartner
 from .learner import LEARNER_METHODS, is_multi_task
@@ -71,6 +72,7 @@ from .play import AgentError, derive_seed, guarded_call, play_games
 from .pool import POOL_DIR, load_agent, load_pool
 from .results import ResultsContext, SeedState, run_results
 from .run_dir import RunDir, json_safe, set_global_rng_states
+from .run_log import write_metrics_csv
 
 TRAIN, WARMUP, FEW_SHOT = 1, 2, 3
 INITIAL_SELF = "initial_self"
@@ -133,7 +135,37 @@ def learner_factory(
             )
         return obj
 
+    make.takes_initial = "initial" in accepted_keywords(agent, {"initial": None})
     return make
+
+
+def learner_start(
+    learner: Any, takes_initial: bool | None, task_learner: str | None, task_encoding: str | None = None
+) -> dict:
+    """Where the learner started, as the run manifest records it (``learner_init`` by seed).
+
+    The learner's own ``init_info`` (a JSON-able mapping, optional) with ``class`` (its class name) and
+    ``initial_loaded``: true only when it says it loaded the task's learner (``source`` "pool" or "weights", as
+    the baselines do). A constructor that takes no ``initial`` keyword ignored the task's learner: ``initial``
+    is then "ignored" and ``note`` says so; one that takes it but has no ``init_info`` is "not reported".
+    ``encoding`` is the one the learner plays in; ``encoding_note`` says when it is not the task's."""
+    info = getattr(learner, "init_info", None)
+    out = json_safe(dict(info)) if isinstance(info, Mapping) else {}
+    out.setdefault("class", type(learner).__name__)
+    out["encoding"] = getattr(learner, "encoding", None)
+    if task_encoding is not None and out["encoding"] != task_encoding:
+        out["encoding_note"] = (f"the learner plays in encoding {out['encoding']!r}, not the task's "
+                                f"{task_encoding!r}")  # fmt: skip
+    if takes_initial is False:
+        out["initial"] = "ignored"
+        if task_learner:
+            out["note"] = (f"the learner's constructor takes no 'initial': it did not start from the task's learner "
+                           f"{task_learner!r}")  # fmt: skip
+    elif not isinstance(info, Mapping):
+        out["initial"] = "not reported"
+        out["note"] = "the learner takes 'initial' but has no init_info saying whether it loaded those weights"
+    out["initial_loaded"] = takes_initial is not False and out.get("source") in ("pool", "weights")
+    return out
 
 
 def initial_learner(learner_id: str | None, weights: Any = None, sha256: str | None = None) -> dict:
@@ -154,6 +186,24 @@ def initial_learner(learner_id: str | None, weights: Any = None, sha256: str | N
         else:
             out["why_fresh"] = f"{learner_id!r} is not a pool id"
     return out
+
+
+def check_learner_args(agent: str, kwargs: Mapping) -> None:
+    """Refuse (one line, exit 2) ``--learner-arg`` keywords that the learner's constructor does not take or that
+    the harness itself passes (:data:`~lh_bench.harness.learner.CONSTRUCTOR_KEYWORDS`)."""
+    from .learner import CONSTRUCTOR_KEYWORDS
+
+    for key in kwargs:
+        if key in CONSTRUCTOR_KEYWORDS:
+            raise LhBenchError(f"--learner-arg {key}: {key!r} is passed by the harness (use --set for the task)", 2)
+    params = inspect.signature(resolve_factory(agent)).parameters
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
+        return
+    takes = [n for n, p in params.items() if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    for key in kwargs:
+        if key not in takes:
+            raise LhBenchError(f"--learner-arg {key}: agent {agent!r} takes no keyword {key!r} (it takes: "
+                               f"{', '.join(takes) or 'none'})", 2)  # fmt: skip
 
 
 def accepted_keywords(agent: str, offered: dict) -> dict:
@@ -237,6 +287,11 @@ class ContinualHarness:
             few_shot=bool(self.spec.evaluation.few_shot),
             protocol=self.spec.protocol.as_dict(),
             learner_id=self.spec.learner.id,
+            code={
+                a: source_record(a)
+                for a in dict.fromkeys([settings.agent, *self.partner_ids, *self.held_out_ids, *self.held_out_seen_ids])
+                if is_code(a) and not is_shipped(a)  # lh-bench's own code is named by the manifest's commit
+            },
             groups=agent_groups(
                 self.partner_ids + self.held_out_ids + self.held_out_seen_ids + [self.spec.learner.id or ""]
             ),
@@ -250,6 +305,7 @@ class ContinualHarness:
         results = self.results([self._finished[int(s)] for s in self.s.seeds])
         self.dir.write_results(results)
         self._event({"event": "run_end", "complete": True})
+        write_metrics_csv(self.dir, self.partner_ids, self.budget.epochs_per_task)
         return results
 
     def results(self, states: Sequence[SeedState]) -> dict:
@@ -437,9 +493,10 @@ class ContinualHarness:
         return out
 
     def _checkpoint(self, state: SeedState, kind: str, learner_sd: dict) -> None:
-        """Checkpoint (:class:`~lh_bench.harness.checkpoints.Checkpointer`), then results.json."""
+        """Checkpoint (:class:`~lh_bench.harness.checkpoints.Checkpointer`), then results.json and metrics.csv."""
         self.checkpointer.save(state, kind, learner_sd, self._event)
         self.dir.write_results(self.results_partial(state))
+        write_metrics_csv(self.dir, self.partner_ids, self.budget.epochs_per_task)
 
     # -------------------------------------------------------------- games
     def _play_train(self, learner: Any, partner: Any, pid: str, B: int, seed: int, ctx: str) -> np.ndarray:
@@ -487,12 +544,10 @@ class ContinualHarness:
 
     # -------------------------------------------------------------- helpers
     def _record_learner_init(self, seed: int) -> None:
-        """The learner's optional ``init_info`` (a JSON-able dict, e.g. where its weights came from) goes into
-        the events log and the run manifest (``learner_init`` by seed)."""
-        info = getattr(self.learner, "init_info", None)
-        if not isinstance(info, Mapping):
-            return
-        info = json_safe(dict(info))
+        """Where the learner started (:func:`learner_start`: its optional ``init_info``, its class, whether it took
+        and loaded ``initial``) goes into the events log and the run manifest (``learner_init`` by seed)."""
+        takes = getattr(self.make_learner, "takes_initial", None)
+        info = learner_start(self.learner, takes, self.spec.learner.id, self.spec.encoding)
         self._event({"event": "learner_init", "info": info})
         if self.dir.manifest_path.exists():
             manifest = self.dir.read_manifest()

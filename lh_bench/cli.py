@@ -17,9 +17,9 @@ import os
 import sys
 import traceback
 
-from . import __version__
 from .errors import LhBenchError
 from .exit_codes import BAD_INPUT, Terminated, classify
+from .version import __version__
 
 #: every sub-command: its module (``lh_bench.commands.<module>``, whose ``register(subparsers)`` adds its parser;
 #: imported by :func:`command_module`) and its one-line help, listed here so that ``lh-bench --help`` needs none
@@ -30,7 +30,7 @@ COMMAND_TABLE = {
     "bench": ("bench", "measure speed (engine vs HLE; R2D2 training)"),
     "verify": ("verify", "differential checks (the engine against HLE)"),
     "validate": ("validate", "validate task spec YAML files"),
-    "tasks": ("tasks", "make task specs"),
+    "tasks": ("tasks", "make and list task specs"),
     "pool": ("pool", "the partner pool: list, show, cp, stats, heatmap, manifest, train"),
     "rule-agents": ("rule_agents", "the rule-based partners: list, selfplay, crossplay, bench"),
     "run": ("run", "continual training of a learner on a task"),
@@ -40,6 +40,7 @@ COMMAND_TABLE = {
     "inspect": ("inspect", "convention analysis of an agent: action matrix PNG and fingerprint table"),
     "watch": ("watch", "play one game and write a step-through HTML page or a hanab.live JSON game"),
     "sweep": ("sweep", "run a grid of tasks x agents x seeds x budgets, resumable, locally or on Ray"),
+    "eval": ("evaluate", "an agent's cross-play row against the pool or given partners"),
 }
 
 
@@ -80,6 +81,8 @@ def command_module(name: str):  # noqa: C901 - one explicit import per command (
         from .commands import watch as m
     elif name == "sweep":
         from .commands import sweep as m
+    elif name == "eval":
+        from .commands import evaluate as m
     else:
         raise KeyError(name)
     return m

@@ -1,6 +1,7 @@
-"""``lh-bench run TASK.yaml --agent MODULE:CLASS``: continual training of a learner on a task spec.
+"""``lh-bench run TASK --agent MODULE:CLASS``: continual training of a learner on a task spec.
 
-Writes a run directory (:mod:`lh_bench.harness.run_dir`): resolved spec, manifest, events, checkpoints and
+The run itself is :func:`lh_bench.harness.run_task.run_task` (which ``lh_bench.run`` calls too). It writes a run
+directory (:mod:`lh_bench.harness.run_dir`): resolved spec, manifest, events, metrics, checkpoints and
 ``results.json``. Before anything is written, everything that can be checked is (the task, the code it names,
 the budget's loops and memory, the device, every agent built once: :mod:`lh_bench.harness.preflight`); a
 non-empty folder that is not a run is never written to; a run directory is locked while a process works in it
@@ -14,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
 from lh_bench.errors import LhBenchError
@@ -29,10 +29,29 @@ def register(subparsers) -> None:
         "the end of each task. Exit 0 on success, 1 when an agent misbehaves, 2 on bad input, 3 when the machine "
         "cannot (disk, memory, device); see docs/errors.md.",
     )
-    p.add_argument("task", metavar="TASK.yaml", help="task spec file")
+    p.add_argument("task", metavar="TASK", help="task spec file, or a shipped task's name (lh-bench tasks list)")
     p.add_argument("--agent", required=True, metavar="MODULE:CLASS", help="the learner (MODULE:CLASS or FILE.py:CLASS)")
     p.add_argument("--budget", default="smoke", choices=("smoke", "small", "lite", "paper"), help="compute preset (smoke)")
-    p.add_argument("--seed", type=int, default=None, help="run this training seed only (default: the budget's runs)")
+    seeds = p.add_mutually_exclusive_group()
+    seeds.add_argument("--seed", type=int, default=None, help="run this training seed only (default: budget's runs)")
+    seeds.add_argument(
+        "--seeds", nargs="+", default=None, metavar="S",
+        help="run these training seeds in one run directory: numbers or ranges A-B (e.g. --seeds 1 2 3, --seeds 1-5)",
+    )  # fmt: skip
+    p.add_argument(
+        "--set", dest="overrides", action="append", default=[], metavar="KEY.PATH=VALUE",
+        help="set a task field before the task is checked, the value read as YAML (--set evaluation.games=100, "
+        "--set budgets.smoke.num_envs=8); budget.KEY sets KEY of the chosen --budget. Repeatable",
+    )  # fmt: skip
+    p.add_argument(
+        "--learner-arg", dest="learner_args", action="append", default=[], metavar="KEY=VALUE",
+        help="a keyword for the learner's constructor, the value read as YAML (--learner-arg hidden=128). Repeatable",
+    )  # fmt: skip
+    p.add_argument(
+        "--log", default="", metavar="LOGGERS",
+        help="extra loggers, comma-separated: tensorboard (needs the tensorboard package); metrics.csv is always "
+        "written",
+    )  # fmt: skip
     p.add_argument("--out", default=None, metavar="DIR", help="run directory (default runs/TASK-BUDGET-SEEDS)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
     p.add_argument("--device", default="cpu", help="device handed to the learner and learned partners (cpu)")
@@ -53,62 +72,52 @@ def register(subparsers) -> None:
         help="numbered checkpoints to keep: all, those at task ends plus the latest (default), or the latest",
     )  # fmt: skip
     p.add_argument("--quiet", action="store_true", help="no progress display on stderr")
+    add_threads_argument(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from lh_bench.exit_codes import Terminated, classify
-    from lh_bench.harness import preflight, watchdog
-    from lh_bench.harness.continual import ContinualHarness, RunSettings
-    from lh_bench.harness.run_dir import build_manifest
-    from lh_bench.harness.run_session import RESUMABLE, RunSession
+    from lh_bench.harness.run_task import RunRequest, run_task
+    from lh_bench.harness.task_spec import parse_assignments
 
-    preflight.check_arguments(args.seed, args.timeout)
-    spec = preflight.load_checked_task(args.task, args.allow_code, args.agent)
-    budget = spec.budget(args.budget)
-    seeds = [args.seed] if args.seed is not None else list(spec.seeds.train[: budget.runs])
-    out = Path(args.out) if args.out else Path("runs") / f"{spec.id}-{budget.name}-{'-'.join(map(str, seeds))}"
-    identity = {"task": spec.id, "agent": args.agent, "budget": budget.name, "seeds": seeds}
-
-    def manifest() -> dict:
-        return build_manifest(
-            **identity,
-            task_file=str(Path(args.task).resolve()),
-            task_sha256=spec.source_sha256,
-            eval_seed=spec.seeds.eval,
-            device=args.device,
-            timeout=args.timeout,
-            created=time.time(),
-        )
-
-    session = RunSession(out, args.resume, identity, spec.resolved(), manifest)
-    session.precheck()
-    with watchdog.installed(args.timeout, session.watchdog_expired) as dog:
-        preflight.check_device(args.device)
-        preflight.check_memory(spec, budget)
-        preflight.check_agents(spec, budget, args.agent, seeds[0], args.device, args.timeout)
-        settings = RunSettings(
-            spec=spec, budget=budget, agent=args.agent, seeds=seeds, device=args.device, timeout=args.timeout,
-            keep_checkpoints=args.keep_checkpoints,
-        )  # fmt: skip
-        progress = None
-        try:
-            with session as run_dir:
-                if dog is not None:
-                    dog.set_run_dir(out)
-                progress = None if args.quiet else Progress(len(seeds), len(spec.partners), budget.epochs_per_task)
-                harness = ContinualHarness(settings, run_dir, on_event=progress)
-                results = harness.run(resume=session.resume)
-        except (Exception, KeyboardInterrupt, Terminated) as exc:
-            if not session.opened:
-                raise
-            code, line = classify(exc)
-            raise LhBenchError(f"{line} {RESUMABLE.format(out)}", code) from exc
-        finally:
-            if progress:
-                progress.close()
-    print(summary(results, run_dir.results_path))
+    request = RunRequest(
+        task=args.task, agent=args.agent, budget=args.budget, out=args.out, resume=args.resume, device=args.device,
+        seeds=parse_seeds(args.seeds) if args.seeds is not None else None if args.seed is None else [args.seed],
+        timeout=args.timeout, allow_code=args.allow_code, keep_checkpoints=args.keep_checkpoints,
+        overrides=parse_assignments(args.overrides, "--set"),
+        learner_args=dict(parse_assignments(args.learner_args, "--learner-arg")),
+        loggers=[n.strip() for n in args.log.split(",") if n.strip()], threads=args.threads,
+    )  # fmt: skip
+    results, path = run_task(request, progress=None if args.quiet else Progress)
+    print(summary(results, path))
     return 0
+
+
+def add_threads_argument(p: argparse.ArgumentParser) -> None:
+    """``--threads N``: torch's intra-op threads for the learner and learned agents (lh_bench.harness.threads)."""
+    p.add_argument(
+        "--threads", type=int, default=None, metavar="N",
+        help="torch threads for learners and learned agents (default LH_BENCH_TORCH_THREADS or 1; Numba keeps its "
+        "own); see docs/performance.md",
+    )  # fmt: skip
+
+
+def parse_seeds(items: list[str]) -> list[int]:
+    """``--seeds`` items (``N`` or an inclusive range ``A-B``) as a list of distinct seeds, in order."""
+    out: list[int] = []
+    for item in items:
+        lo, dash, hi = item.partition("-")
+        try:
+            values = range(int(lo), int(hi) + 1) if dash else [int(item)]
+        except ValueError:
+            raise LhBenchError(f"--seeds {item!r}: expected a number or a range A-B", 2) from None
+        if dash and not values:
+            raise LhBenchError(f"--seeds {item!r}: an empty range (A must be <= B)", 2)
+        for v in values:
+            if v in out:
+                raise LhBenchError(f"--seeds: seed {v} is given twice", 2)
+            out.append(v)
+    return out
 
 
 def summary(results: dict, path: Path) -> str:

@@ -63,6 +63,9 @@ def seed_result(seed: int, final: dict, group: str | None = "fam") -> dict:
     }  # fmt: skip
 
 
+LOADED = {"learner_init": {"1": {"source": "pool"}}}  # a manifest whose learner started from the task's learner
+
+
 def synthetic(agent: str, finals: dict[int, dict], task: str = "t", partners=("p0", "p1"), manifest=None):
     res = {
         "format": 1, "status": "complete", "task": {"id": task, "version": 1, "source_sha256": None},
@@ -72,7 +75,8 @@ def synthetic(agent: str, finals: dict[int, dict], task: str = "t", partners=("p
         "eval_agents": [*partners, "initial_self"], "held_out": ["h"], "eval": {"games": 1, "seed": 0},
         "per_seed": [seed_result(s, f) for s, f in sorted(finals.items())], "aggregate": {},
     }  # fmt: skip
-    return LoadedRun(Path(f"/synthetic/{agent}/{task}.json"), res, manifest or {}, {"learner": "base-agent"})
+    manifest = LOADED if manifest is None else manifest
+    return LoadedRun(Path(f"/synthetic/{agent}/{task}.json"), res, manifest, {"learner": "base-agent"})
 
 
 def final(a=0.5, f=0.1, fa=0.6, ff=0.05, sp_b=0.8, sp_a=0.6, inter_b=0.2, inter_a=0.4, intra_b=None, intra_a=None):
@@ -98,6 +102,7 @@ def test_method_names_and_optimizer():
     assert method_of("x.py:EWCOnline", {"learner_init": {"3": {"cl": {"optimizer": "adam"}}}}) == ("EWCOnline", "Adam")
     assert method_of("m:NaiveSGD", {"learner_init": {"1": {"cl": {"optimizer": "sgd"}}}}) == ("Naive", "SGD")
     assert method_of("lh_bench.agents.linear_q:LinearQLearner") == ("LinearQLearner", "-")
+    assert method_of("x.py:MLP", {"learner_args": {"lr": 0.1, "hidden": 8}}) == ("MLP[hidden=8,lr=0.1]", "-")
 
 
 def test_seeds_of_one_method_are_pooled_across_runs():
@@ -172,6 +177,12 @@ def test_table2_before_after_in_points_with_change_and_limitations():
     assert cells(two, 2)["sp"] == "22.50 ± 0.00 (↑ 2.50)"
     other = table2(group_runs(runs + [synthetic("m:EWC", {1: final(sp_b=0.1), 2: final(sp_b=0.1)})]))
     assert len(other.rows) == 4 and cells(other, 3)["sp"] == "15.00 ± 0.00 (↑ 12.50)"
+    own = table2(group_runs([synthetic("u.py:MyLearner", {1: final(intra_b=0.4, intra_a=0.5)}, manifest={})]))
+    assert [cells(own, i)["method"] for i in range(2)] == ["MyLearner (before)", "MyLearner (after)"]
+    assert cells(own, 0)["intra_cp"] == "-" and cells(own, 1)["intra_cp"] == "-"
+    assert any("did not start from the task's learner" in n for n in own.notes)
+    ignored = {"learner_init": {"1": {"source": "pool", "initial": "ignored"}}}
+    assert not group_runs([synthetic("u.py:MyLearner", {1: final()}, manifest=ignored)])[0].initial_loaded
     mtl = group_runs([synthetic("m:MTL", {1: final()})])[0]
     mtl.learner_group = "sad_aux"
     assert limitations(mtl, "before") == "C + GA + L" and limitations(mtl, "after") == "C + GA + L + UP"
@@ -217,6 +228,21 @@ def test_compare_groups_finds_missing_runs_and_per_metric_tolerances():
     assert [c.status for c in cmp.checks] == ["regressed"]
     loose = compare_groups(new, base[:1], ["zero_shot.A"], Tolerance(per_metric={"zero_shot.*": 0.1}))
     assert not loose.failed and "PASS" in render_comparison(loose)
+    gone = group_runs([synthetic("m:ER", {1: final(a=0.5, inter_a=None), 2: final(a=0.5, inter_a=None)})])
+    cmp = compare_groups(gone, base[:1], ["zero_shot.A", "learner_cp.after.inter_cp"])
+    assert [c.status for c in cmp.checks] == ["ok", "missing"]
+    assert "FAIL: 1 problem(s) (1 metric(s) missing in NEW)" in render_comparison(cmp)
+
+
+def test_compare_refuses_other_tasks_unless_forced():
+    base = group_runs([synthetic("m:ER", {1: final(a=0.5)})])
+    other = group_runs([synthetic("m:ER", {1: final(a=0.5)}, task="u")])
+    with pytest.raises(LhBenchError, match="different tasks or budgets; --force compares them anyway"):
+        compare_groups(other, base, ["zero_shot.A"])
+    forced = compare_groups(other, base, ["zero_shot.A"], force=True)
+    assert not forced.failed and forced.notes == ["comparing ER @ u (smoke) against ER @ t (smoke)"]
+    renamed = group_runs([synthetic("m:ERCopy", {1: final(a=0.5)})])  # one group each side: another method is fine
+    assert not compare_groups(renamed, base, ["zero_shot.A"]).failed
 
 
 # ------------------------------------------------------------------------------------------ end to end
@@ -269,7 +295,8 @@ def test_report_markdown_has_both_tables_with_pooled_seeds(runs, tmp_path):
     assert er_cells[3].strip("*").split(" ± ")[0] == f"{expect:.4f}"
     expect_lq = _expected_a([_results(runs["lq"])])
     assert [c.strip() for c in lines["LinearQLearner"].split("|")[1:-1]][3].strip("*").startswith(f"{expect_lq:.4f}")
-    assert "legal-random + ER SGD" in md and "legal-random + LinearQLearner" in md
+    # the task's learner is a rule agent: neither learner started from it, so no row names it
+    assert "ER SGD (after)" in md and "LinearQLearner (after)" in md and "legal-random +" not in md
 
 
 def _latex_structure_ok(tex: str) -> None:
@@ -334,12 +361,24 @@ def test_figures(runs, tmp_path):
     assert (
         main(["report", str(runs["lq"]), str(runs["er3"]), str(runs["er4"]), "--tables", "", "--figures", str(d)]) == 0
     )
-    stems = {"online_t-cl-smoke", "gis_t-cl-smoke", "cp_t-cl-smoke_LinearQLearner", "cp_t-cl-smoke_ER-SGD"}
+    stems = {"online_t-cl-smoke", "gis_t-cl-smoke", "cp_t-cl-smoke_LinearQLearner", "cp_t-cl-smoke_ER-SGD",
+             "train_t-cl-smoke_LinearQLearner", "train_t-cl-smoke_ER-SGD"}  # fmt: skip
     for stem in stems:
         png, pdf = d / f"{stem}.png", d / f"{stem}.pdf"
         assert png.read_bytes().startswith(PNG_MAGIC) and png.stat().st_size > 5000
         assert pdf.read_bytes().startswith(b"%PDF") and pdf.stat().st_size > 1000
     assert len(list(d.iterdir())) == 2 * len(stems)
+
+
+def test_training_curves_hold_every_value_of_every_seed(runs):
+    from lh_bench.reports.figures import training_curves
+    from lh_bench.reports.results_io import load_sources
+
+    er = next(g for g in group_runs(load_sources([runs["er3"], runs["er4"]])) if g.method == "ER")
+    curves = training_curves(er)
+    assert list(curves)[0] == "score" and "loss" in curves
+    first = er.seeds[0]["train"]
+    assert curves["loss"].shape == (er.n, len(first)) and list(curves["loss"][0]) == [e["loss"] for e in first]
 
 
 def test_compare_identical_passes_and_perturbed_fails(runs, tmp_path, capsys):
