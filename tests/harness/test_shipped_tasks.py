@@ -14,7 +14,7 @@ from lh_bench.harness.pool.manifest import load_pool
 from lh_bench.harness.task_spec import load_task
 
 TASKS = REPO_TASKS
-NAMES = ["easy", "hard", "ten", "smoke"]
+NAMES = ["easy", "hard", "ten", "smoke", "validation"]
 
 
 @pytest.fixture(scope="module")
@@ -25,11 +25,11 @@ def specs():
 
 def test_shipped_tasks_validate(capsys):
     assert main(["validate", *(str(TASKS / f"{n}.yaml") for n in NAMES)]) == 0
-    assert "4 task(s) valid" in capsys.readouterr().out
+    assert f"{len(NAMES)} task(s) valid" in capsys.readouterr().out
 
 
 def test_partner_counts_and_no_overlap(specs):
-    counts = {"easy": 5, "hard": 5, "ten": 10, "smoke": 2}
+    counts = {"easy": 5, "hard": 5, "ten": 10, "smoke": 2, "validation": 3}
     for name, spec in specs.items():
         d = spec.resolved()
         partners, held = d["partners"], d["held_out"]
