@@ -32,7 +32,7 @@ def test_the_notebook_example_runs(tmp_path, monkeypatch, capsys):
     assert set(ns["losses"].seed) == {1, 2} and len(ns["losses"]) == 2 * 2  # 2 seeds x 2 tasks x 1 epoch
     assert list(ns["scores"].index) == ["piers", "iggi"]
     assert results.manifest["learner_args"] == {"hidden": 32}
-    assert "MLPLearner (before)" in capsys.readouterr().out
+    assert r"MLPLearner\[hidden=32\] (before)" in capsys.readouterr().out  # learner arguments; Markdown escapes
 
 
 def test_run_evaluate_and_load_results_in_process(tmp_path):
