@@ -776,11 +776,13 @@ def _merged(default: Mapping, given: Any) -> dict:
 
 
 _KEY = re.compile(r"[A-Za-z0-9_-]+(\.[A-Za-z0-9_-]+)*")
+_EXPONENT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")  # 3e-4: a string to YAML 1.1, a number here
 
 
 def parse_assignments(items: Iterable[str], flag: str) -> list[tuple[str, Any]]:
     """``KEY.PATH=VALUE`` strings as (key path, value) pairs, each value read as YAML (``8``, ``false``, ``[a, b]``,
-    ``text``); one-line :class:`LhBenchError` (exit 2) naming ``flag`` and the item for a malformed one."""
+    ``text``; ``3e-4``, which YAML 1.1 reads as a string, is a number); one-line :class:`LhBenchError` (exit 2)
+    naming ``flag`` and the item for a malformed one."""
     from lh_bench.yaml_io import load_yaml_text
 
     out = []
@@ -792,6 +794,8 @@ def parse_assignments(items: Iterable[str], flag: str) -> list[tuple[str, Any]]:
             value = load_yaml_text(raw, f"{flag} {key}") if raw.strip() else ""
         except YamlError as exc:
             raise LhBenchError(f"{flag} {item!r}: the value is not YAML ({exc.problem})", 2) from None
+        if isinstance(value, str) and _EXPONENT.fullmatch(value.strip()):
+            value = float(value)
         out.append((key.strip(), value))
     return out
 

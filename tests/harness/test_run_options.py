@@ -17,6 +17,7 @@ from lh_bench.harness.task_spec import apply_overrides, parse_assignments
 def test_assignments_are_read_as_yaml_and_set_at_their_path():
     pairs = parse_assignments(["a.b=8", "a.c=false", "d=[x, y]", "e=text", "f.0=z"], "--set")
     assert pairs == [("a.b", 8), ("a.c", False), ("d", ["x", "y"]), ("e", "text"), ("f.0", "z")]
+    assert parse_assignments(["lr=3e-4", "n=1E3", "s=e3"], "--learner-arg") == [("lr", 3e-4), ("n", 1e3), ("s", "e3")]
     data = {"a": {"b": 1, "keep": 2}, "f": ["y"], "g": 3}
     assert apply_overrides(data, pairs) == []
     assert data == {"a": {"b": 8, "keep": 2, "c": False}, "f": ["z"], "g": 3, "d": ["x", "y"], "e": "text"}
