@@ -454,12 +454,15 @@ class ContinualHarness:
             {"index": c, "task": k, "partner": self.partner_ids[k], "epoch": e + 1, "global_epoch": k * E + e + 1,
              "end_of_task": end_of_task}
         )  # fmt: skip
+        held: dict[str, float] = {}  # agent -> mean score of the held-out rows, for the log
         if end_of_task and self.held_out_ids:
             row = self._eval_row(clone, self.held_out_ids, f"{ctx} (held-out)")
             state.held_out["end_of_task"].append({"task": k, **row})
+            held.update(zip(self.held_out_ids, row["mean"]))
         if end_of_task and self.held_out_seen_ids:
             row = self._eval_row(clone, self.held_out_seen_ids, f"{ctx} (held-out, seen groups)")
             state.held_out_seen["end_of_task"].append({"task": k, **row})
+            held.update(zip(self.held_out_seen_ids, row["mean"]))
         if end_of_task and k == len(self.partner_ids) - 1:
             other = self._restore(self.seed, sd, ctx)
             r = self._pair(clone, other, self.name, f"{ctx} (self-play)")
@@ -467,7 +470,7 @@ class ContinualHarness:
         self._event(
             {"event": "evaluation", "task": k, "epoch": e + 1, "checkpoint": c, "zero_shot": zs and zs["mean"],
              "few_shot": state.few_shot["mean"][-1] if self.spec.evaluation.few_shot else None,
-             "agents": self.eval_ids, "seconds": time.perf_counter() - t0}
+             "agents": self.eval_ids, **({"held_out": held} if held else {}), "seconds": time.perf_counter() - t0}
         )  # fmt: skip
         return sd
 

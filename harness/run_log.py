@@ -9,11 +9,12 @@ value, in long form::
   games), ``seconds``, and every diagnostic the learner's ``train`` returned (``loss``, ...), ``agent`` the
   task's partner;
 - ``phase`` ``zero_shot`` / ``few_shot``, one row per evaluation and evaluation agent (the partners, then
-  ``initial_self``): ``metric`` ``score``, the mean score (0..25).
+  ``initial_self``): ``metric`` ``score``, the mean score (0..25);
+- ``phase`` ``held_out``, at each task's end, one row per held-out agent (both lists): the zero-shot score.
 
 ``task`` counts from 1, ``epoch`` within the task, ``global_epoch`` over the run. The file is rewritten from
 ``events.jsonl`` after every checkpoint and at the end, so after ``--resume`` it never holds work that was
-redone. The held-out agents' scores and the final metrics are in ``results.json``.
+redone. The final metrics (A, F, GIS, SP, ...) are in ``results.json``.
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ def metric_rows(events: Iterable[dict], partners: Sequence[str], epochs: int) ->
         for phase in ("zero_shot", "few_shot"):
             for agent, v in zip(ev.get("agents") or [], ev.get(phase) or []):
                 rows.append((*head, phase, agent, "score", v))
+        rows += [(*head, "held_out", agent, "score", v) for agent, v in (ev.get("held_out") or {}).items()]
     return rows
 
 
@@ -88,7 +90,7 @@ class TensorBoardLog:
         for seed, _, _, _, step, phase, agent, metric, value in metric_rows([event], self.partners, self.epochs):
             if value is None:
                 continue
-            tag = f"train/{metric}" if phase == "train" else f"{phase}/{agent}"
+            tag = f"train/{metric}" if phase == "train" else f"{phase}/{agent}"  # held_out/<agent> too
             self._writer(seed).add_scalar(tag, float(value), step)
 
     def _writer(self, seed: Any):

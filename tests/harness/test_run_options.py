@@ -68,6 +68,11 @@ def test_set_learner_arg_seeds_in_one_run_with_metrics_csv(tmp_path, capsys):
     zs = [r for r in rows if r["phase"] == "zero_shot"]
     assert len(zs) == len(evals) * 3 and {r["agent"] for r in zs} == {"piers", "iggi", "initial_self"}
     assert [float(r["value"]) for r in zs[:3]] == pytest.approx(evals[0]["zero_shot"])
+    held = [r for r in rows if r["phase"] == "held_out"]
+    ends = {(s["seed"], t["task"]): t["mean"] for s in results["per_seed"] for t in s["held_out"]["end_of_task"]}
+    assert len(held) == len(ends) == 4 and {r["agent"] for r in held} == {"outer"}  # 2 seeds x 2 task ends
+    for r in held:
+        assert float(r["value"]) == pytest.approx(ends[(int(r["seed"]), int(r["task"]) - 1)][0])
     # a resume with another learner argument is not the same run
     assert _run(task, out, "--seeds", "3", "4", "--resume", "--learner-arg", "epsilon=0.2") == 2
     assert "different learner_args" in capsys.readouterr().err
