@@ -43,7 +43,10 @@ def register(subparsers) -> None:
     )
     make.add_argument("--difficulty", required=True, choices=("easy", "hard"))
     make.add_argument("--partners", required=True, type=int, metavar="K", help="number of partners (tasks)")
-    make.add_argument("--learner", default=PAPER_LEARNER, metavar="ID", help=f"learner id (default {PAPER_LEARNER})")
+    make.add_argument(
+        "--learner", default=None, metavar="ID",
+        help=f"learner id (default: the pool's default learner; {PAPER_LEARNER} with the paper's matrix)",
+    )  # fmt: skip
     make.add_argument("--cp", metavar="FILE", help="CP matrix CSV, ids in header and first column (default: pool's)")
     make.add_argument("--groups", metavar="FILE", help="agent table CSV (like paper_pool_agents.csv) for group names")
     make.add_argument(
@@ -158,6 +161,18 @@ def _matrix_and_groups(args: argparse.Namespace, pool) -> tuple:
     return M, ids, groups, cp_sha
 
 
+def default_learner(ids: list[str]) -> str:
+    """The learner when none is named: the paper's for a matrix that holds it, else the pool's default learner."""
+    from lh_bench.harness.pool.manifest import load_pool
+
+    if PAPER_LEARNER in ids:
+        return PAPER_LEARNER
+    learner = load_pool().default_learner
+    if learner is None or learner not in ids:
+        raise LhBenchError("--learner: the matrix holds neither the paper's learner nor the pool's; name one", 2)
+    return learner
+
+
 def make_spec_text(args: argparse.Namespace) -> str:
     """The YAML text of the derived task (validated); raises LhBenchError on bad input."""
     import yaml
@@ -173,6 +188,8 @@ def make_spec_text(args: argparse.Namespace) -> str:
         raise LhBenchError(f"--band needs 0 <= LO < HI, got {band[0]:g} {band[1]:g}", 2)
     pool = task_spec.pool_info() if not (args.cp and args.groups) else task_spec.PoolInfo()
     M, ids, groups, cp_sha = _matrix_and_groups(args, pool)
+    if args.learner is None:
+        args.learner = default_learner(ids)
     tokens = [t.strip() for t in args.exclude_method_with.split(",") if t.strip()]
     exclude = list(args.exclude) + [f"has:{t.upper()}" for t in tokens]
     try:

@@ -260,3 +260,13 @@ def test_cli_make_errors_are_one_line(paper, tmp_path, capsys):
         assert err.strip() == f"lh-bench: error: {message}" and "Traceback" not in err
     # group names work once the agent table is given: SAD is exactly the 10 SAD agents
     assert main(base + ["--partners", "3", "--groups", str(agents), "--exclude", "SAD"]) == 0
+
+
+def test_make_without_a_learner_uses_the_pools_default_learner(tmp_path, capsys):
+    from lh_bench.harness.pool.manifest import load_pool
+
+    out = tmp_path / "t.yaml"
+    assert main(["tasks", "make", "--difficulty", "hard", "--partners", "3", "--out", str(out)]) == 0
+    learner = load_pool().default_learner
+    assert out.read_text().splitlines()[0].endswith(f"--partners 3 --learner {learner}")
+    assert task_spec.load_task(out).learner.id == learner
