@@ -31,7 +31,7 @@ COMMAND_TABLE = {
     "verify": ("verify", "differential checks (the engine against HLE)"),
     "validate": ("validate", "validate task spec YAML files"),
     "tasks": ("tasks", "make task specs"),
-    "pool": ("pool", "the partner pool: list, show, cp, stats, heatmap, manifest, train"),
+    "pool": ("pool", "the partner pool: list, show, cp, stats, heatmap, manifest, train, noop"),
     "rule-agents": ("rule_agents", "the rule-based partners: list, selfplay, crossplay, bench"),
     "run": ("run", "continual training of a learner on a task"),
     "report": ("report", "Table 1 / Table 2 and figures from run directories"),

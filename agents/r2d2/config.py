@@ -97,6 +97,12 @@ class R2D2Config:
     bc_lr: float = 6.25e-4
     bc_lr_final: float = 0.0  # > 0: the warm-start learning rate decays linearly from bc_lr to this
     bc_batch_size: int = 0  # sequences per warm-start update (0: batch_size)
+    # ----- the value recipe (recipe="value", lh_bench.agents.r2d2.value_recipe): anchored RL after the warm start
+    recipe: str = "selfplay"  # "selfplay" (selfplay.train_selfplay) or "value" (value_recipe.train_value_learner)
+    rl_anchor_weight: float = 0.0  # large-margin loss towards the RL start network's greedy moves, at RL start
+    rl_anchor_final: float = 0.0  # ... changing linearly to this over rl_anchor_updates RL updates (then 0)
+    rl_anchor_updates: int = 0
+    rl_lr_final: float = 0.0  # > 0: the RL learning rate changes linearly from lr to this (value recipe)
     # ----- reproducibility
     torch_threads: int = 0  # 0: leave torch's default; results are bit-identical only for equal thread counts
 
@@ -124,6 +130,10 @@ class R2D2Config:
             raise ValueError(f"bc_loss must be 'margin' or 'ce', got {self.bc_loss!r}")
         if self.num_eps < 1:
             raise ValueError("num_eps must be >= 1")
+        if self.recipe not in ("selfplay", "value"):
+            raise ValueError(f"recipe must be 'selfplay' or 'value', got {self.recipe!r}")
+        if self.rl_anchor_weight < 0 or self.rl_anchor_final < 0 or self.rl_anchor_updates < 0:
+            raise ValueError("rl_anchor_weight, rl_anchor_final and rl_anchor_updates must be >= 0")
 
     # ----- derived
     @property
@@ -242,6 +252,24 @@ PRESETS["cpu_pool"] = dict(
     bc_updates=6000,
     bc_games=4096,
     bc_lr_final=2e-4,
+)
+
+# the value recipe (lh_bench.agents.r2d2.value_recipe, docs/pool.md "Value learners"): the cpu_pool warm start
+# (cross-entropy + 0.25 TD on fresh teacher games, 4000 updates), then 2000 self-play RL updates with the
+# large-margin anchor towards the warm-started network held at weight 1, the learning rate falling from 2.5e-4
+# to 6.25e-5
+PRESETS["cpu_value"] = dict(
+    PRESETS["cpu_pool"],
+    recipe="value",
+    bc_updates=4000,
+    lr=2.5e-4,
+    rl_lr_final=6.25e-5,
+    total_updates=2000,
+    rl_anchor_weight=1.0,
+    rl_anchor_final=1.0,
+    rl_anchor_updates=2000,
+    target_sync=100,
+    eval_every=500,
 )
 
 

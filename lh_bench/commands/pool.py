@@ -9,7 +9,7 @@ from lh_bench.errors import LhBenchError
 
 
 def register(sub) -> None:
-    p = sub.add_parser("pool", help="the partner pool: list, show, cp, stats, heatmap, manifest, train")
+    p = sub.add_parser("pool", help="the partner pool: list, show, cp, stats, heatmap, manifest, train, noop")
     what = p.add_subparsers(dest="pool_what", metavar="WHAT", required=True)
 
     q = what.add_parser("list", help="every agent with its family, method and self-play")
@@ -66,9 +66,11 @@ def register(sub) -> None:
     g.add_argument("--check", action="store_true", help="exit 1 if the shipped manifest is out of date")
     q.set_defaults(func=cmd_manifest)
 
+    from lh_bench.commands.pool_noop import register_noop
     from lh_bench.commands.pool_train import register_train
 
     register_train(what)
+    register_noop(what)
 
 
 def _pool():

@@ -18,6 +18,7 @@ from pathlib import Path
 from lh_bench.errors import LhBenchError
 
 DEFAULT_OUT = "runs/pool_weights"
+OWN_TD_GAMES = 1000  # greedy self-play games of the TD loss per step recorded in the manifest
 
 
 def add_train_args(p: argparse.ArgumentParser) -> None:
@@ -25,7 +26,10 @@ def add_train_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--type", type=int, default=1, choices=range(1, 6), metavar="1..5", help="architecture Type")
     p.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
     p.add_argument(
-        "--budget", default="cpu_small", help="config preset: smoke | cpu_small | cpu_pool | paper (default cpu_small)"
+        "--budget",
+        default="cpu_small",
+        help="config preset: smoke | cpu_small | cpu_pool | cpu_value | paper (default cpu_small); cpu_value "
+        "trains with the value recipe (lh_bench.agents.r2d2.value_recipe)",
     )
     p.add_argument("--device", default="auto", help="auto | cpu | cuda (default auto: cuda when present)")
     p.add_argument(
@@ -44,6 +48,17 @@ def add_train_args(p: argparse.ArgumentParser) -> None:
         help="override a config field of the preset (repeatable), e.g. --set total_updates=100",
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument(
+        "--td-games",
+        type=int,
+        default=OWN_TD_GAMES,
+        help=f"greedy self-play games of the TD loss per step recorded in the manifest (default {OWN_TD_GAMES})",
+    )
+    p.add_argument(
+        "--save-evals",
+        action="store_true",
+        help="value recipe: also save the weights at every RL evaluation point as <out>/<id>.u<UPDATES>.pt",
+    )
 
 
 def register_train(pool_subparsers) -> None:
@@ -96,11 +111,19 @@ def command_line(args) -> str:
         parts += ["--id", args.id]
     for s in args.set:
         parts += ["--set", s]
+    if getattr(args, "td_games", OWN_TD_GAMES) != OWN_TD_GAMES:
+        parts += ["--td-games", str(args.td_games)]
+    if getattr(args, "save_evals", False):
+        parts.append("--save-evals")
     return " ".join(shlex.quote(p) for p in parts)
 
 
-def manifest_entry(args, cfg, res, aid: str, weights: Path, sha: str, commit: str | None = None) -> dict:
-    """The ``learned.yaml`` entry; ``commit``: the code version when training started (default: now)."""
+def manifest_entry(
+    args, cfg, res, aid: str, weights: Path, sha: str, commit: str | None = None, own_td: float | None = None
+) -> dict:
+    """The ``learned.yaml`` entry; ``commit``: the code version when training started (default: now);
+    ``own_td``: the Huber TD loss per valid step on ``args.td_games`` of the agent's own greedy self-play."""
+    td_games = int(getattr(args, "td_games", OWN_TD_GAMES))
     from lh_bench.harness.pool.manifest import POOL_DIR
     from lh_bench.provenance import git_commit
 
@@ -135,6 +158,7 @@ def manifest_entry(args, cfg, res, aid: str, weights: Path, sha: str, commit: st
         "bc_updates": int(res.bc_updates),
         "wall_time_s": round(float(res.wall_s), 1),
         "torch_threads": cfg.torch_threads,
+        **({"own_td_per_step": round(float(own_td), 4), "own_td_games": td_games} if own_td is not None else {}),
         "command": command_line(args),
     }
 
@@ -162,6 +186,7 @@ def run_train(args) -> int:
     cfg = build_config(args)
     from lh_bench.agents.r2d2.agent import save_weights
     from lh_bench.agents.r2d2.selfplay import parse_init, train_selfplay
+    from lh_bench.agents.r2d2.value_recipe import own_td, train_value_learner
 
     parse_init(args.init)  # fail early on a bad teacher id
     if args.seed < 0:
@@ -172,15 +197,24 @@ def run_train(args) -> int:
     log = (lambda m: None) if args.quiet else (lambda m: print(m, flush=True))
     log(f"training {aid}: {cfg.method_name} {cfg.arch_label()}, budget {args.budget}, init {args.init}")
     commit = git_commit()  # the code that trains, recorded before a long run (the tree may change meanwhile)
-    res = train_selfplay(cfg, args.seed, init=args.init, device=args.device, log=log, weights_dir=out)
+    kw = {}
+    if cfg.recipe == "value" and getattr(args, "save_evals", False):
+        kw["checkpoint"] = lambda ag, u: save_weights(ag, out / f"{aid}.u{u}.pt")
+    train = train_value_learner if cfg.recipe == "value" else train_selfplay
+    res = train(cfg, args.seed, init=args.init, device=args.device, log=log, weights_dir=out, **kw)
     weights = out / f"{aid}.pt"
     sha = save_weights(res.agent, weights)
-    entry = manifest_entry(args, cfg, res, aid, weights, sha, commit)
+    td_games = int(getattr(args, "td_games", OWN_TD_GAMES))
+    if td_games < 1:
+        raise LhBenchError(f"--td-games must be >= 1, got {td_games}", 2)
+    td = own_td(res.agent, td_games)["td_per_step"]
+    log(f"own TD loss per step on {td_games} greedy self-play games: {td:.4f}")
+    entry = manifest_entry(args, cfg, res, aid, weights, sha, commit, own_td=td)
     merge_manifest(out / "learned.yaml", entry)
     print(
         f"{aid}: self-play {entry['self_play_greedy']:.3f} +- {entry['self_play_sem']:.3f}, "
         f"{entry['updates']} RL + {entry['bc_updates']} BC updates, {entry['env_steps']} env steps, "
-        f"{entry['wall_time_s']:.0f}s -> {weights} (sha256 {sha[:12]}...)"
+        f"own TD/step {td:.4f}, {entry['wall_time_s']:.0f}s -> {weights} (sha256 {sha[:12]}...)"
     )
     return 0
 
