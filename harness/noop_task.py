@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -32,29 +32,9 @@ from lh_bench.agents.r2d2.selfplay import EVAL_SEED0, evaluate_selfplay
 from lh_bench.agents.r2d2.value_recipe import AnchoredUpdater, own_td
 
 from .evaluate import play_policy_games
+from .noop_settings import NOOP_SEED0, SP_TOLERANCE, TD_FLAT, NoopSettings
 
-SP_TOLERANCE = 1.0  # points of self-play the learner may lose
-TD_FLAT = 1.10  # own-games TD loss per step after / before at most this: "flat or falling"
-NOOP_SEED0 = 11 << 40  # training deals of the no-op task (far from training, evaluation and TD deals)
-
-
-@dataclass(frozen=True)
-class NoopSettings:
-    lr: float = 6.25e-5
-    updates: int = 2000
-    regime: str = "a"
-    batch: int = 32
-    target_sync: int = 200
-    replay: int = 4096
-    burn_in: int = 1000
-    games: int = 32  # games played in parallel
-    act_steps: int = 6  # engine steps before each update (32 x 6 ~ 2.7 games)
-    partner_explore: bool = False
-    eval_games: int = 2000
-    td_games: int = 1000
-    curve_every: int = 500
-    curve_games: int = 200
-    seed: int = 1
+__all__ = ["NoopSettings", "measure", "measure_before", "run_noop", "score_with"]
 
 
 def score_with(agent, partner, games: int) -> dict:

@@ -282,8 +282,9 @@ class R2D2Agent:
         stats["loss"] = float(total.detach())
         return total, prio.cpu().numpy(), stats
 
-    def update(self) -> dict[str, float]:
-        """One prioritized update from the replay."""
+    def update(self, extra_loss=None) -> dict[str, float]:
+        """One prioritized update from the replay. ``extra_loss(batch, weights, stats)``, when given, returns a
+        scalar tensor added to the loss (or None: nothing added), e.g. the value recipe's anchor term."""
         self._pin_threads()
         cfg = self.config
         bs = cfg.bc_batch_size if (self.bc_mode and cfg.bc_batch_size > 0) else cfg.batch_size
@@ -293,7 +294,12 @@ class R2D2Agent:
         batch = self.replay.decode(slots, self.device)
         if self.num_updates % cfg.target_sync == 0:
             self.target.load_state_dict(self.online.state_dict())
-        loss, prio, stats = self.loss(batch, torch.from_numpy(w).to(self.device))
+        wt = torch.from_numpy(w).to(self.device)
+        loss, prio, stats = self.loss(batch, wt)
+        if extra_loss is not None:
+            extra = extra_loss(batch, wt, stats)
+            if extra is not None:
+                loss = loss + extra
         self.optim.zero_grad(set_to_none=True)
         loss.backward()
         gn = torch.nn.utils.clip_grad_norm_(self.online.parameters(), cfg.grad_clip)

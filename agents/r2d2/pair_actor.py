@@ -111,27 +111,7 @@ class PairActor(SelfPlayActor):
         pushed = self._store_end(actions, reward, done)
         if cfg.sad:
             self._swap_greedy()
-        n_done, _, total, self.next_seed, self.games_started = act_kernels.finish_games(
-            eng.state,
-            eng.cfg,
-            done,
-            self.live,
-            self.first,
-            self._again,
-            self._seeds,
-            self._final,
-            self._greedy_bits,
-            self.next_seed,
-            self.games_started,
-            -1 if self.max_games is None else int(self.max_games),
-        )
-        if n_done:
-            st = self.stats
-            st.episodes += n_done
-            st.score_sum += float(total)
-            st.recent.extend(self._final[:n_done].tolist())
-            if len(st.recent) > 1000:
-                del st.recent[:-1000]
+        self._finish_games(done)
         return pushed
 
 

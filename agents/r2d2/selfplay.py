@@ -307,6 +307,12 @@ class SelfPlayActor:
             )
         if cfg.sad:
             self._swap_greedy()
+        self._finish_games(done)
+        return pushed
+
+    def _finish_games(self, done: np.ndarray) -> None:
+        """Score the games that ended in this step, deal the next ones (up to ``max_games``)."""
+        eng = self.engine
         n_done, n_again, total, self.next_seed, self.games_started = act_kernels.finish_games(
             eng.state,
             eng.cfg,
@@ -330,7 +336,6 @@ class SelfPlayActor:
                 del st.recent[:-1000]
             if n_again and (self.other_play or self.teacher is not None):
                 self._on_deal(self._seeds, self._again)
-        return pushed
 
 
 # ---------------------------------------------------------------------------------------------- evaluation
@@ -530,6 +535,16 @@ def behaviour_clone(agent: R2D2Agent, teacher: RuleAgentSpec, seed: int, log=pri
     }
 
 
+def new_agent(config: R2D2Config, seed: int, init: str | None, device: str, weights_dir, log=print) -> R2D2Agent:
+    """A fresh agent, with the weights of an ``r2d2:AGENT_ID`` ``init`` when given (sha256-checked)."""
+    agent = R2D2Agent(config, device=device, seed=seed)
+    if init and init.startswith("r2d2:"):
+        path, sha = resolve_r2d2_init(init, weights_dir)
+        warm_start_from(agent, path, sha)
+        log(f"warm start from {path} (sha256 {sha[:12]}...)")
+    return agent
+
+
 def train_selfplay(
     config: R2D2Config,
     seed: int = 0,
@@ -543,11 +558,7 @@ def train_selfplay(
     """Train one agent by self-play (with an optional ``bc:AGENT`` warm start) and measure its self-play score."""
     t_start = time.perf_counter()
     teacher = parse_init(init)
-    agent = R2D2Agent(config, device=device, seed=seed)
-    if init and init.startswith("r2d2:"):
-        path, sha = resolve_r2d2_init(init, weights_dir)
-        warm_start_from(agent, path, sha)
-        log(f"warm start from {path} (sha256 {sha[:12]}...)")
+    agent = new_agent(config, seed, init, device, weights_dir, log)
     history: list = []
     teacher_steps, bc_updates = 0, 0
     if teacher is not None and config.bc_updates > 0:

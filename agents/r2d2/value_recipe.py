@@ -35,17 +35,15 @@ import torch.nn.functional as F
 from .agent import R2D2Agent
 from .config import R2D2Config
 from .net import greedy_from_q
-
 from .selfplay import (
     EVAL_SEED0,
     SelfPlayActor,
     TrainResult,
     behaviour_clone,
     evaluate_selfplay,
+    new_agent,
     parse_init,
-    resolve_r2d2_init,
     train_seed_base,
-    warm_start_from,
 )
 
 TD_SEED0 = 7 << 40  # deals of the TD-measurement games (far from training and evaluation deals)
@@ -115,48 +113,43 @@ class AnchoredUpdater:
         self._hook.remove()
 
     def update(self, weight: float) -> dict[str, float]:
-        ag, cfg = self.agent, self.agent.config
-        ag._pin_threads()
-        bs = cfg.batch_size
-        if ag.replay.layout.seats > 1 and cfg.vdn_halves:
-            bs = max(1, bs // ag.replay.layout.seats)
-        slots, w = ag.replay.sample(bs)
-        batch = ag.replay.decode(slots, ag.device)
-        if ag.num_updates % cfg.target_sync == 0:
-            ag.target.load_state_dict(ag.online.state_dict())
-        wt = torch.from_numpy(w).to(ag.device)
+        """One :meth:`R2D2Agent.update` with the anchor term at ``weight`` (none at 0); its stats, plus the TD loss
+        per valid step of the batch and, with the anchor, the anchor loss and agreement."""
+        seen: dict[str, float] = {}
+
+        def extra(batch, wt, stats):
+            seen["items"], seen["steps"] = int(batch["reward"].shape[1]), float(batch["seq_len"].sum())
+            if weight > 0 and self.anchor is not None:
+                return weight * self._anchor_loss(batch, wt, stats)
+            return None
+
         self._q = None
-        loss, prio, stats = ag.loss(batch, wt)
-        if weight > 0 and self.anchor is not None:
-            q, legal, lens = self._q, batch["legal"], batch["seq_len"]
-            T, N = batch["action"].shape
-            K = lens.shape[0]
-            S = N // K
-            with torch.no_grad():
-                qa, _, _ = self.anchor(batch["x"], legal)
-                g = greedy_from_q(qa, legal)
-                t = torch.arange(T, device=q.device).unsqueeze(1)
-                step_mask = (t < lens.unsqueeze(0)).float().repeat_interleave(S, dim=1)
-                on_turn = (legal[..., : ag.noop].sum(-1) > 0).float() * step_mask
-            m = self.margin * (1.0 - F.one_hot(g, ag.num_actions).float())
-            best = (q + m - (1.0 - legal) * 1e9).max(-1).values
-            per = best - q.gather(2, g.unsqueeze(2)).squeeze(2)
-            anc = (per * on_turn).sum(0).view(K, S).sum(-1)
-            loss = loss + weight * (anc * wt).mean()
-            with torch.no_grad():
-                agree = ((greedy_from_q(q.detach(), legal) == g).float() * on_turn).sum() / on_turn.sum().clamp(min=1)
-            stats["anchor_loss"] = float(anc.detach().mean())
-            stats["anchor_agreement"] = float(agree)
-        ag.optim.zero_grad(set_to_none=True)
-        loss.backward()
-        gn = torch.nn.utils.clip_grad_norm_(ag.online.parameters(), cfg.grad_clip)
-        ag.optim.step()
-        ag.replay.update_priority(slots, prio)
-        ag.num_updates += 1
-        stats["grad_norm"] = float(gn)
-        items = int(batch["reward"].shape[1])
-        stats["td_per_step"] = stats.get("rl_loss", 0.0) * items / max(1.0, float(batch["seq_len"].sum()))
+        stats = self.agent.update(extra_loss=extra)
+        stats["td_per_step"] = stats.get("rl_loss", 0.0) * seen["items"] / max(1.0, seen["steps"])
         return stats
+
+    def _anchor_loss(self, batch, wt: torch.Tensor, stats: dict) -> torch.Tensor:
+        """The large-margin loss towards the anchor's greedy moves on the on-turn steps (IS-weighted mean)."""
+        ag = self.agent
+        q, legal, lens = self._q, batch["legal"], batch["seq_len"]
+        T, N = batch["action"].shape
+        K = lens.shape[0]
+        S = N // K
+        with torch.no_grad():
+            qa, _, _ = self.anchor(batch["x"], legal)
+            g = greedy_from_q(qa, legal)
+            t = torch.arange(T, device=q.device).unsqueeze(1)
+            step_mask = (t < lens.unsqueeze(0)).float().repeat_interleave(S, dim=1)
+            on_turn = (legal[..., : ag.noop].sum(-1) > 0).float() * step_mask
+        m = self.margin * (1.0 - F.one_hot(g, ag.num_actions).float())
+        best = (q + m - (1.0 - legal) * 1e9).max(-1).values
+        per = best - q.gather(2, g.unsqueeze(2)).squeeze(2)
+        anc = (per * on_turn).sum(0).view(K, S).sum(-1)
+        with torch.no_grad():
+            agree = ((greedy_from_q(q.detach(), legal) == g).float() * on_turn).sum() / on_turn.sum().clamp(min=1)
+        stats["anchor_loss"] = float(anc.detach().mean())
+        stats["anchor_agreement"] = float(agree)
+        return (anc * wt).mean()
 
 
 def anchor_weight(cfg: R2D2Config, u: int) -> float:
@@ -184,11 +177,7 @@ def train_value_learner(
     ``checkpoint(agent, rl_updates)``, called at every RL evaluation point (e.g. to save the weights)."""
     t_start = time.perf_counter()
     teacher = parse_init(init)
-    agent = R2D2Agent(config, device=device, seed=seed)
-    if init and init.startswith("r2d2:"):
-        path, sha = resolve_r2d2_init(init, weights_dir)
-        warm_start_from(agent, path, sha)
-        log(f"warm start from {path} (sha256 {sha[:12]}...)")
+    agent = new_agent(config, seed, init, device, weights_dir, log)
     history: list = []
     teacher_steps, bc_updates = 0, 0
     if teacher is not None and config.bc_updates > 0:

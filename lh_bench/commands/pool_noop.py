@@ -17,7 +17,7 @@ from lh_bench.errors import LhBenchError
 
 def register_noop(pool_subparsers) -> None:
     """Add ``noop`` to the ``lh-bench pool`` sub-commands."""
-    from lh_bench.harness.noop_task import NoopSettings
+    from lh_bench.harness.noop_settings import NoopSettings
 
     d = NoopSettings()
     p = pool_subparsers.add_parser(
@@ -65,7 +65,8 @@ def resolve_learner(spec: str, sha256: str | None) -> tuple[Path, str | None]:
 
 
 def run_noop_command(args) -> int:
-    from lh_bench.harness.noop_task import NoopSettings, measure_before, run_noop
+    from lh_bench.harness.noop_settings import NoopSettings
+    from lh_bench.harness.noop_task import measure_before, run_noop
 
     if args.updates < 0 or args.eval_games < 1 or args.td_games < 1 or args.batch < 1:
         raise LhBenchError("need --updates >= 0 and --eval-games, --td-games, --batch >= 1", 2)

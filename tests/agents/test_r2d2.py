@@ -388,13 +388,13 @@ def test_pool_train_command_writes_weights_and_manifest(tmp_path):
     from lh_bench.commands.pool_train import main
 
     out = tmp_path / "w"
-    argv = ["--method", "iql+aux", "--budget", "smoke", "--seed", "2", "--out", str(out), "--quiet"]
+    argv = ["--method", "iql+aux", "--budget", "smoke", "--seed", "2", "--out", str(out), "--quiet", "--td-games", "8"]
     assert main(argv + ["--init", "bc:iggi", "--set", "bc_updates=2", "--set", "total_updates=2"]) == 0
     entry = yaml.safe_load((out / "learned.yaml").read_text())["agents"][0]
     assert entry["id"] == "r2d2-iql-aux-t1-s2" and entry["method"] == "IQL+AUX" and entry["kind"] == "learned"
     assert entry["sha256"] == sha256_file(out / "r2d2-iql-aux-t1-s2.pt")
     assert entry["config"]["aux_weight"] == 0.25 and entry["updates"] == 2 and entry["bc_updates"] == 2
-    assert "--set bc_updates=2" in entry["command"]
+    assert "--set bc_updates=2" in entry["command"] and entry["own_td_games"] == 8 and entry["own_td_per_step"] >= 0
     pol = load_r2d2_policy(out / "r2d2-iql-aux-t1-s2.pt", entry["sha256"])
     # the manifest's self-play is the loaded policy's greedy score on the same fixed deals
     sp = evaluate_selfplay(pol, entry["config"]["eval_games"])
@@ -414,6 +414,8 @@ def test_pool_train_command_writes_weights_and_manifest(tmp_path):
                 "r2d2:r2d2-iql-aux-t1-s2",
                 "--set",
                 "total_updates=1",
+                "--td-games",
+                "8",
             ]
         )
         == 0

@@ -12,8 +12,8 @@ import torch
 from lh_bench.agents.r2d2.agent import R2D2Agent
 from lh_bench.agents.r2d2.config import make_config
 from lh_bench.agents.r2d2.selfplay import SelfPlayActor
-from lh_bench.agents.rule_pool import get_rule_agent
 from lh_bench.agents.r2d2.value_recipe import AnchoredUpdater, anchor_weight, own_td, td_per_step, train_value_learner
+from lh_bench.agents.rule_pool import get_rule_agent
 
 
 def smoke(**kw):

@@ -10,7 +10,8 @@ import pytest
 import yaml
 
 from lh_bench.agents.r2d2.agent import load_r2d2_policy, sha256_file
-from lh_bench.harness.noop_task import NoopSettings, measure_before, run_noop
+from lh_bench.harness.noop_settings import NoopSettings
+from lh_bench.harness.noop_task import measure_before, run_noop
 
 TINY = dict(updates=6, batch=4, target_sync=3, replay=64, burn_in=16, games=8, act_steps=4, eval_games=16,
             td_games=8, curve_every=3, curve_games=8)  # fmt: skip
@@ -25,7 +26,8 @@ def learner(tmp_path_factory):
     argv = ["--method", "iql", "--budget", "smoke", "--seed", "3", "--out", str(out), "--quiet", "--init", "bc:iggi",
             "--id", "tiny", "--save-evals", "--td-games", "16"]  # fmt: skip
     sets = ["recipe=value", "hidden=32", "bc_updates=3", "bc_games=16", "bc_num_games=8", "total_updates=4",
-            "eval_every=2", "rl_anchor_weight=1.0", "rl_anchor_final=1.0", "rl_anchor_updates=4", "eval_games=8"]  # fmt: skip
+            "eval_every=2", "rl_anchor_weight=1.0", "rl_anchor_final=1.0", "rl_anchor_updates=4",
+            "eval_games=8"]  # fmt: skip
     for s in sets:
         argv += ["--set", s]
     assert main(argv) == 0
