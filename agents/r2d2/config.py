@@ -255,13 +255,12 @@ PRESETS["cpu_pool"] = dict(
 )
 
 # the value recipe (lh_bench.agents.r2d2.value_recipe, docs/pool.md "Value learners"): the cpu_pool warm start
-# (cross-entropy + 0.25 TD on fresh teacher games, 4000 updates), then 2000 self-play RL updates with the
-# large-margin anchor towards the warm-started network held at weight 1, the learning rate falling from 2.5e-4
-# to 6.25e-5
+# (cross-entropy + 0.25 TD on fresh teacher games, 6000 updates; 2500 left a clone at self-play 5.9), then 2000
+# self-play RL updates with the large-margin anchor towards the warm-started network held at weight 1, the
+# learning rate falling from 2.5e-4 to 6.25e-5
 PRESETS["cpu_value"] = dict(
     PRESETS["cpu_pool"],
     recipe="value",
-    bc_updates=4000,
     lr=2.5e-4,
     rl_lr_final=6.25e-5,
     total_updates=2000,
