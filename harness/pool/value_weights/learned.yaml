@@ -91,7 +91,7 @@ agents:
   encoding: sad
   description: 'R2D2 IQL Type-1 (LSTM, 1 FF, 1 RNN, 256): r2d2-iql-t1-s1 + 2000 anchored self-play RL updates (value recipe,
     anchor weight 1); the weights at RL update 2000 of the command'
-  weights: value_weights/v2-iql-rank-256.u2000.pt
+  weights: value_weights/v2-iql-rank-256-u2000.pt
   sha256: 5e8be5b290fcb942e01cbe6ccb3af313928629bd4c46c140ea86a2d95b365a6d
   self_play_greedy: 18.338
   self_play_sem: 0.1766
