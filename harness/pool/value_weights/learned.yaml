@@ -81,7 +81,7 @@ agents:
   own_td_per_step: 0.2655
   own_td_games: 1000
   notes: 'trained on branch learner-recipe (old layout, code 96078f3 + uncommitted edits) on 1 core of the loaded 2-core machine;
-    self-play on deals 1..2000: 16.91; no-op task (docs/pool.md, Value learners): lr 6.25e-5 +0.82 PASS (seed 1); not reproduced
+    self-play on deals 1..2000: 16.91; no-op task (docs/pool.md, Value learners): lr 6.25e-5 +0.82 PASS, lr 1e-4 +0.65 PASS (seed 1); not reproduced
     in the new layout'
 - id: v2-iql-rank-256-u2000
   kind: learned
@@ -165,4 +165,4 @@ agents:
   checkpoint_of: v2-iql-rank-256 (RL update 2000 of 3500; file <out>/v2-iql-rank-256.u2000.pt)
   notes: 'trained on branch learner-recipe (old layout, code 96078f3 + uncommitted edits) on 1 core of the loaded 2-core machine;
     wall time to update 2000 from its log; self-play on deals 1..2000: 18.266; no-op task (docs/pool.md, Value learners):
-    lr 6.25e-5 -1.49 FAIL, lr 1e-4 -0.55 PASS (seed 1); not reproduced in the new layout'
+    lr 6.25e-5 -1.49 FAIL (seed 1) and -0.82 PASS (seed 2), lr 1e-4 -0.55 PASS (seed 1); not reproduced in the new layout'
