@@ -111,7 +111,7 @@ class CLConfig:
         return dataclasses.replace(self, **kw)
 
 
-#: The ``lite`` tier's learning rate (chosen on the validation task: docs/budgets.md)
+#: The ``lite`` tier's learning rate: provisional until the validation sweep chooses it (docs/budgets.md)
 LITE_LR = 2.5e-4
 #: Overrides for the CPU budgets (applied before a class's own defaults and the constructor's options).
 _CPU = dict(target_sync=0, fresh_type=1, torch_threads=1, mtl_batch_factor=1, mtl_buffer_factor=1)
