@@ -609,6 +609,15 @@ def train_selfplay(
                 if rl_done >= config.total_updates:
                     break
         env_steps = actor.stats.env_steps
+    return final_result(agent, config, eval_games, log, env_steps, teacher_steps, bc_updates, t_start, history)
+
+
+def final_result(
+    agent: R2D2Agent, config: R2D2Config, eval_games: int | None, log, env_steps: int, teacher_steps: int,
+    bc_updates: int, t_start: float, history: list,
+) -> TrainResult:
+    """The end of a training run: greedy self-play on ``eval_games`` deals (default ``config.eval_games``) from
+    ``EVAL_SEED0``, logged, and the run's :class:`TrainResult` (wall time from ``t_start``, a ``perf_counter``)."""
     n_eval = config.eval_games if eval_games is None else eval_games
     sp = evaluate_selfplay(agent, n_eval)
     log(f"final greedy self-play on deals {EVAL_SEED0}..{EVAL_SEED0 + n_eval - 1}: {sp['mean']:.3f} +- {sp['sem']:.3f}")
@@ -621,4 +630,4 @@ def train_selfplay(
         bc_updates=bc_updates,
         wall_s=time.perf_counter() - t_start,
         history=history,
-    )
+    )  # fmt: skip

@@ -41,6 +41,7 @@ from .selfplay import (
     TrainResult,
     behaviour_clone,
     evaluate_selfplay,
+    final_result,
     new_agent,
     parse_init,
     train_seed_base,
@@ -236,16 +237,4 @@ def train_value_learner(
         upd.close()
         env_steps = actor.stats.env_steps
     agent.drop_replay()
-    n_eval = config.eval_games if eval_games is None else eval_games
-    sp = evaluate_selfplay(agent, n_eval)
-    log(f"final greedy self-play on deals {EVAL_SEED0}..{EVAL_SEED0 + n_eval - 1}: {sp['mean']:.3f} +- {sp['sem']:.3f}")
-    return TrainResult(
-        agent=agent,
-        self_play=sp,
-        env_steps=env_steps,
-        teacher_steps=teacher_steps,
-        updates=agent.num_updates - bc_updates,
-        bc_updates=bc_updates,
-        wall_s=time.perf_counter() - t_start,
-        history=history,
-    )
+    return final_result(agent, config, eval_games, log, env_steps, teacher_steps, bc_updates, t_start, history)
