@@ -8,6 +8,7 @@ import pytest
 from paths import EXAMPLES
 
 from lh_bench.cli import main
+from lh_bench.harness.task_spec import find_task, load_task
 
 LEARNER = f"{EXAMPLES / 'torch_learner.py'}:MLPLearner"
 
@@ -28,9 +29,10 @@ def test_example_learner_completes_a_smoke_run_and_is_labelled_by_its_class(tmp_
     assert results["status"] == "complete"
     init = json.loads((out / "manifest.json").read_text())["learner_init"][str(results["seeds"][0])]
     assert init["class"] == "MLPLearner" and init["initial"] == "ignored" and init["initial_loaded"] is False
-    assert "r2d2-iql-t1-s1" in init["note"]
+    learner = load_task(find_task("smoke")).learner.id
+    assert learner in init["note"]
     capsys.readouterr()
     assert main(["report", str(out), "--format", "md"]) == 0
     table2 = capsys.readouterr().out.split("Table 2")[1]
     assert "MLPLearner (before)" in table2 and "MLPLearner (after)" in table2
-    assert "r2d2-iql-t1-s1" not in table2
+    assert learner not in table2

@@ -23,7 +23,7 @@ from lh_bench.yaml_io import YamlError, load_yaml_file
 POOL_NAME = "lh-bench-default"
 POOL_VERSION = 1
 #: the learner of the shipped tasks and of ``lh-bench tasks make`` unless one is given
-DEFAULT_LEARNER = "r2d2-iql-t1-s1"
+DEFAULT_LEARNER = "r2d2-iql-value-t1-s1"
 POOL_DIR = Path(__file__).resolve().parent
 MANIFEST_PATH = POOL_DIR / "pool_manifest.yaml"
 LEARNED_PATH = POOL_DIR / "pool_weights" / "learned.yaml"

@@ -75,6 +75,6 @@ def test_shipped_tasks_are_found_by_name_from_any_directory(tmp_path, monkeypatc
     assert main(["validate", "easy", "smoke.yaml"]) == 0
     assert main(["tasks", "list"]) == 0
     out = capsys.readouterr().out
-    assert all(f"{n} " in out for n in NAMES) and "r2d2-iql-t1-s1" in out
+    assert all(f"{n} " in out for n in NAMES) and load_pool().default_learner in out
     assert main(["validate", "harder"]) == 2
     assert "harder: <root>: file not found, and no shipped task" in capsys.readouterr().err

@@ -62,6 +62,20 @@ budgets:
     few_shot_updates: 10
     few_shot_buffer_size: 2000
     few_shot_burn_in: 100
+  lite:
+    epochs_per_task: 20
+    updates_per_epoch: 30
+    batch_size: 32
+    replay_buffer_size: 8192
+    burn_in: 1000
+    episodic_memory_size: 2048
+    num_envs: 128
+    runs: 5
+    eval_every: 20
+    eval_games: 1000
+    few_shot_updates: 50
+    few_shot_buffer_size: 1000
+    few_shot_burn_in: 500
   paper:
     epochs_per_task: 500
     updates_per_epoch: 200
