@@ -229,10 +229,10 @@ def _build_graded() -> dict[str, RuleAgentSpec]:
 
 RULE_AGENTS: dict[str, RuleAgentSpec] = _build()
 FAMILIES: tuple[str, ...] = tuple(dict.fromkeys(s.family for s in RULE_AGENTS.values()))
-# graded agents: registered apart from RULE_AGENTS, which is the shipped pool (suite/pool_manifest.yaml)
+# graded agents: registered apart from RULE_AGENTS (the convention families of pool version 1)
 GRADED_AGENTS: dict[str, RuleAgentSpec] = _build_graded()
 GRADED_FAMILIES: tuple[str, ...] = tuple(dict.fromkeys(s.family for s in GRADED_AGENTS.values()))
-# the proposed default rule pool: the graded ring plus five Walton-Rivers agents (docs/rule_agents.md)
+# the default pool's rule agents (harness/pool/pool_manifest.yaml): the graded ring plus five Walton-Rivers agents
 PROPOSED_WR = ("outer", "iggi", "piers", "van-den-bergh", "van-den-bergh-port")
 PROPOSED_POOL: tuple[str, ...] = tuple(GRADED_AGENTS) + PROPOSED_WR
 

@@ -384,9 +384,10 @@ class PoolInfo:
 
 
 def pool_info() -> PoolInfo:
-    """The shipped pool's ids and method groups (LhBenchError when its manifest cannot be read)."""
+    """The shipped pool's ids and groups, its families (a convention family of rule agents, a method of learned
+    agents; the groups of task derivation and of Intra-/Inter-CP), LhBenchError when its manifest cannot be read."""
     pool = load_pool()
-    return PoolInfo(ids=frozenset(pool.ids), groups=dict(pool.groups("method")))
+    return PoolInfo(ids=frozenset(pool.ids), groups=dict(pool.groups("family")))
 
 
 def default_cp_matrix() -> tuple[Any, list[str]]:
@@ -711,7 +712,7 @@ class _Checker:
         if value == "default":
             groups = self.pool().groups
             if groups is None and explicit:
-                self.error(where, "'default' needs the pool's method groups, which are not available")
+                self.error(where, "'default' needs the pool's groups, which are not available")
             return groups
         path = self.local_path(where, value, "agent table")
         if path is None:

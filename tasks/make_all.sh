@@ -5,14 +5,17 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 learner=$(python -c "from lh_bench.harness.pool.manifest import load_pool; print(load_pool().default_learner)")
-# Never partners or held-out agents: agents that score 0 with anyone, and agents fine-tuned from the learner's
-# own weights or from its parent's (their conventions are the learner's).
-never=(legal-random flawed r2d2-iql-t1-s1 r2d2-iql-op-t1-s1 r2d2-iql-aux-t1-s1)
+# Never partners: the learner's starting point and the agents fine-tuned from it (their conventions are the
+# learner's). The fine-tuned ones are their own groups, so they are kept out of the held-out agents too; the
+# starting point shares the learner's group and may be the held-out agent of a seen group (Intra-CP).
+never=(r2d2-iql-t1-s1 r2d2-iql-op-t1-s1 r2d2-iql-aux-t1-s1)
+not_held_out=(r2d2-iql-op-t1-s1 r2d2-iql-aux-t1-s1)
 make() {  # make ID DIFFICULTY PARTNERS [EXTRA EXCLUDES...]
     local id=$1 difficulty=$2 k=$3
     shift 3
     lh-bench tasks make --difficulty "$difficulty" --partners "$k" --learner "$learner" \
-        --exclude "${never[@]}" "$@" --held-out 2 --not-held-out "${never[@]}" --id "$id" \
+        --exclude "${never[@]}" "$@" --held-out 4 --held-out-seen 1 --not-held-out "${not_held_out[@]}" \
+        --id "$id" \
         --out "$id.yaml" --force
 }
 make easy easy 5
@@ -26,6 +29,7 @@ for name in ("easy", "hard", "ten", "smoke"):
     spec = yaml.safe_load(open(f"{name}.yaml"))
     ids.update(spec["partners"])
     ids.update(spec.get("held_out") or [])
+    ids.update(spec.get("held_out_seen") or [])
 print(" ".join(sorted(ids)))
 EOF
 )

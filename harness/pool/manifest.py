@@ -21,7 +21,7 @@ from lh_bench.files import sha256_file
 from lh_bench.yaml_io import YamlError, load_yaml_file
 
 POOL_NAME = "lh-bench-default"
-POOL_VERSION = 1
+POOL_VERSION = 2
 #: the learner of the shipped tasks and of ``lh-bench tasks make`` unless one is given
 DEFAULT_LEARNER = "r2d2-iql-value-t1-s1"
 POOL_DIR = Path(__file__).resolve().parent
@@ -161,11 +161,12 @@ def _read_pool(path: Path) -> Pool:
 
 
 def registry_entries() -> list[PoolAgent]:
-    """Manifest entries of the rule-based agents (from the registry) and of the shipped learned agents."""
-    from lh_bench.agents.rule_pool import RULE_AGENTS
+    """Manifest entries of the pool's rule-based agents (``PROPOSED_POOL``: the graded ring and five Walton-Rivers
+    agents) and of the shipped learned agents."""
+    from lh_bench.agents.rule_pool import PROPOSED_POOL, get_rule_agent
 
     out = []
-    for spec in RULE_AGENTS.values():
+    for spec in (get_rule_agent(i) for i in PROPOSED_POOL):
         out.append(
             PoolAgent(
                 id=spec.id,
@@ -216,8 +217,9 @@ def manifest_text(manifest: dict) -> str:
 
 
 def load_agent(spec: str, device: str = "cpu", **kwargs):
-    """The policy named by ``spec``: a pool id (built by the pool, on ``device``), else a ``MODULE:CLASS`` or
-    ``FILE.py:CLASS`` spec built by :func:`~lh_bench.harness.agent_loading.load_policy` with ``kwargs``.
+    """The policy named by ``spec``: a pool id (built by the pool, on ``device``), a registered rule agent that is
+    not in the pool (``lh-bench rule-agents list``: the convention families of pool version 1, graded ids), else a
+    ``MODULE:CLASS`` or ``FILE.py:CLASS`` spec built by :func:`~lh_bench.harness.agent_loading.load_policy` with ``kwargs``.
 
     Errors are one line (:class:`~lh_bench.errors.LhBenchError`, exit code 2) naming the spec."""
     from lh_bench.errors import one_line
@@ -230,7 +232,17 @@ def load_agent(spec: str, device: str = "cpu", **kwargs):
         return load_policy(spec, **kwargs)
     pool = load_pool()
     if spec not in pool:
-        raise LhBenchError(f"agent {spec!r}: unknown pool id (see 'lh-bench pool list')", 2)
+        from lh_bench.agents.rule_pool import get_rule_agent
+        from lh_bench.agents.rule_policy import RuleBasedPolicy
+
+        try:
+            rule = get_rule_agent(spec)
+        except KeyError:
+            raise LhBenchError(
+                f"agent {spec!r}: unknown pool id or rule agent (see 'lh-bench pool list', 'lh-bench rule-agents list')",
+                2,
+            ) from None
+        return check_policy_object(spec, RuleBasedPolicy(rule))
     try:
         obj = pool.make_policy(spec, device=device)
     except LhBenchError:

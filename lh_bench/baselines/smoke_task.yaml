@@ -4,7 +4,7 @@ id: baseline-smoke
 version: 1
 description: smoke baseline suite task (rule-based partners piers then iggi, held-out outer)
 encoding: hle
-learner: legal-random
+learner: van-den-bergh
 partners: [piers, iggi]
 held_out: [outer]
 evaluation:

@@ -8,12 +8,20 @@ import time
 from lh_bench.errors import LhBenchError
 
 
+POOL_CHOICES = ("shipped", "v1", "graded", "proposed")
+POOL_HELP = (
+    "shipped: the rule agents of the default pool, the graded ring + 5 Walton-Rivers agents (default; 'proposed' "
+    "is the same); v1: the 64 agents of pool version 1 (8 convention families + the Walton-Rivers family); "
+    "graded: the graded ring agents"
+)
+
+
 def register(sub) -> None:
     p = sub.add_parser("rule-agents", help="the rule-based partners: list, selfplay, crossplay, bench")
     what = p.add_subparsers(dest="rule_what", metavar="WHAT", required=True)
 
     q = what.add_parser("list", help="every registered rule agent with its family and description")
-    q.add_argument("--pool", choices=("shipped", "graded", "proposed"), default="shipped")
+    q.add_argument("--pool", choices=POOL_CHOICES, default="shipped", help=POOL_HELP)
     q.set_defaults(func=cmd_list)
 
     q = what.add_parser("selfplay", help="mean self-play score (± s.e.m.) and bomb-out rate of each agent")
@@ -40,20 +48,19 @@ def register(sub) -> None:
 def _selection(q) -> None:
     q.add_argument("--family", nargs="+", help="only these families")
     q.add_argument("--ids", nargs="+", help="only these agent ids")
-    q.add_argument(
-        "--pool",
-        choices=("shipped", "graded", "proposed"),
-        default="shipped",
-        help="shipped: the 64 agents of the shipped pool (default); graded: the graded ring agents; "
-        "proposed: the proposed default rule pool (graded ring + 5 Walton-Rivers agents)",
-    )
+    q.add_argument("--pool", choices=POOL_CHOICES, default="shipped", help=POOL_HELP)
 
 
 def _specs(args):
     from lh_bench.agents.rule_pool import GRADED_AGENTS, PROPOSED_POOL, RULE_AGENTS, get_rule_agent
 
     pool = getattr(args, "pool", "shipped")
-    ids = {"shipped": list(RULE_AGENTS), "graded": list(GRADED_AGENTS), "proposed": list(PROPOSED_POOL)}[pool]
+    ids = {
+        "shipped": list(PROPOSED_POOL),
+        "proposed": list(PROPOSED_POOL),
+        "v1": list(RULE_AGENTS),
+        "graded": list(GRADED_AGENTS),
+    }[pool]
     agents = {i: get_rule_agent(i) for i in ids}
     if args.family:
         families = list(dict.fromkeys(a.family for a in agents.values()))

@@ -412,7 +412,7 @@ def write_spec(path, partners=("piers", "iggi"), held_out=("outer",)):
         "id": "t-baselines",
         "version": 1,
         "encoding": "sad",
-        "learner": "legal-random",
+        "learner": "van-den-bergh",
         "partners": list(partners),
         "held_out": list(held_out),
         "evaluation": {"eval_every": 1, "games": 16, "few_shot": {"enabled": True, "updates": 2}},

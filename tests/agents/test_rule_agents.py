@@ -495,7 +495,7 @@ def test_cli_selfplay_and_errors(capsys):
     assert by_id["outer"]["mean"] == pytest.approx(want[0]) and by_id["iggi"]["mean"] == pytest.approx(want[1])
     assert main(["rule-agents", "selfplay", "--ids", "nobody"]) == 2
     assert "unknown rule agent nobody" in capsys.readouterr().err
-    assert main(["rule-agents", "crossplay", "--family", "pos-col", "--games", "2"]) == 0
+    assert main(["rule-agents", "crossplay", "--pool", "v1", "--family", "pos-col", "--games", "2"]) == 0
     assert "inter-family CP" in capsys.readouterr().out
 
 

@@ -67,3 +67,20 @@ def test_pool_stats_bands_json(capsys):
     assert set(out) == {"this", "paper"}
     assert out["paper"]["learner"]["learner"] == "iql_2p_210"
     assert len(out["this"]["histogram"]["shares"]) == len(cp_bands.BANDS)
+
+
+def test_shipped_matrix_is_a_graded_spectrum():
+    """The targets for the shipped matrix (symmetrised, diagonal excluded): at least 25% of pairs at CP 5-15 and
+    30% at 15-25, the mean between families at least half the mean within, and the default learner with at
+    least 40% of the pool at CP 3-12, from at least 4 families."""
+    from lh_bench.harness.pool.crossplay import load_default_cp
+    from lh_bench.harness.pool.manifest import load_pool
+
+    pool, m = load_pool(), load_default_cp()
+    assert m.ids == pool.ids
+    groups = pool.groups("family")
+    h = cp_bands.band_histogram(m.mean)
+    assert h.share_5_15 >= 0.25 and h.share_15_25 >= 0.30, h
+    assert cp_bands.group_means(m.mean, groups, m.ids).ratio >= 0.5
+    view = cp_bands.learner_view(m.mean, m.ids, pool.default_learner, groups)
+    assert view.share_3_12 >= 0.40 and view.groups_3_12 >= 4, view

@@ -16,7 +16,7 @@ from lh_bench.errors import LhBenchError
 from lh_bench.harness import sweep as sw
 from lh_bench.harness.executor import InlineExecutor, ProcessExecutor, get_executor
 
-CP_IDS = ["legal-random", "outer", "iggi", "piers", "van-den-bergh", "flawed"]
+CP_IDS = ["gr-nnnnn-ooooo-co-s1", "outer", "iggi", "piers", "van-den-bergh", "gr-onnnn-noooo-cn-s1"]
 
 
 def _cp(executor=None, games=24, seed=5):
@@ -78,7 +78,7 @@ def test_cp_blocks_give_the_same_numbers_inline_and_on_two_workers():
     for i, j in ((2, 3), (1, 4)):
         direct = play_rule_pair(get_rule_agent(CP_IDS[i]), get_rule_agent(CP_IDS[j]), seeds, seat).mean()
         assert inline.mean[i, j] == inline.mean[j, i] == pytest.approx(direct, abs=1e-12)
-    assert inline.mean[0, 0] == 0.0 and inline.mean[3, 3] > 5  # legal-random bombs out, piers scores
+    assert inline.mean[3, 3] > 5 and inline.mean[0, 0] > inline.mean[0, 5]  # piers scores; a family plays best with itself
 
 
 # ------------------------------------------------------------------------------------------ sweep file

@@ -127,7 +127,7 @@ def write_task(
         "id": task_id,
         "version": 1,
         "encoding": "hle",
-        "learner": "legal-random",
+        "learner": "van-den-bergh",
         "partners": list(partners),
         "held_out": list(held_out),
         "evaluation": {"eval_every": 1, "games": 16, "few_shot": {"enabled": True, "updates": 2}},

@@ -43,7 +43,7 @@ def task_text(**changes) -> str:
         "id": "t-cl",
         "version": 1,
         "encoding": "hle",
-        "learner": "legal-random",
+        "learner": "van-den-bergh",
         "partners": ["piers", "iggi"],
         "held_out": ["outer"],
         "evaluation": {"eval_every": 1, "games": 16, "few_shot": {"enabled": True, "updates": 2}},

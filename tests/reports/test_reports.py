@@ -296,7 +296,7 @@ def test_report_markdown_has_both_tables_with_pooled_seeds(runs, tmp_path):
     expect_lq = _expected_a([_results(runs["lq"])])
     assert [c.strip() for c in lines["LinearQLearner"].split("|")[1:-1]][3].strip("*").startswith(f"{expect_lq:.4f}")
     # the task's learner is a rule agent: neither learner started from it, so no row names it
-    assert "ER SGD (after)" in md and "LinearQLearner (after)" in md and "legal-random +" not in md
+    assert "ER SGD (after)" in md and "LinearQLearner (after)" in md and "van-den-bergh +" not in md
 
 
 def _latex_structure_ok(tex: str) -> None:

@@ -7,7 +7,7 @@ scoring:
   bomb_score: zero
   max_moves: 0
 encoding: hle
-learner: legal-random
+learner: van-den-bergh
 partners:
 - piers
 - iggi
