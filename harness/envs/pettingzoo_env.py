@@ -28,6 +28,14 @@ illegal action; ``"random"`` replaces it by a uniformly random legal action from
 ``infos[agent]["illegal_action"]`` (useful for tests that sample actions without the mask).
 
 ``render_mode="ansi"``: :meth:`render` returns :meth:`HanabiEngine.render`'s text.
+
+**Pool partners** (AEC only): ``partners={"player_1": "iggi"}`` seats a fixed partner, a pool id, a registered
+rule agent, ``MODULE:CLASS`` / ``FILE.py:CLASS`` or a protocol policy object, in those seats. Their agents
+leave ``possible_agents``: the env plays their moves inside ``reset`` and ``step`` (in the partner's own
+``encoding``, greedy: ``set_mode("eval")`` when it has one), so the caller only ever sees its own agents on turn.
+The rewards of partner moves are added to the next reward the caller's agents receive (a partner move before
+their first turn counts in their first step's reward), so an agent's rewards over a game still sum to the final
+score. ``infos[agent]["partner_moves"]`` counts the partner moves made since that agent's last step.
 """
 
 from __future__ import annotations
@@ -39,10 +47,21 @@ from gymnasium import spaces
 from pettingzoo import AECEnv, ParallelEnv
 from pettingzoo.utils import wrappers
 
+from lh_bench.harness import threads
+from lh_bench.harness.play import Observer, validate_actions
 from lh_bench.suite.engine import EngineInputError, HanabiEngine
 from lh_bench.suite.rules import STATUS_NAMES, TRUNCATED, GameConfig
 
 ILLEGAL_MODES = ("raise", "random")
+
+
+def _make_partner(spec: Any) -> tuple[str, Any]:
+    """(name, policy) of a partner given as an agent spec (a pool id, a rule agent id, MODULE:CLASS) or a policy."""
+    if isinstance(spec, str):
+        from lh_bench.harness.pool import load_agent
+
+        return spec, load_agent(spec)
+    return type(spec).__name__, spec
 
 
 class _HanabiGame:
@@ -133,14 +152,40 @@ class HanabiAECEnv(_HanabiGame, AECEnv):
         config: the rules (default 2 players, HLE's).
         render_mode: None or ``"ansi"``.
         illegal_action: ``"raise"`` or ``"random"``.
+        partners: agent name -> partner (see "Pool partners" in the module docstring); those seats are the env's.
     """
 
     metadata = {"render_modes": ["ansi"], "name": "lh_bench_hanabi_v0", "is_parallelizable": False}
 
-    def __init__(self, config: GameConfig | None = None, render_mode: str | None = None, illegal_action="raise"):
+    def __init__(
+        self,
+        config: GameConfig | None = None,
+        render_mode: str | None = None,
+        illegal_action="raise",
+        partners: dict[str, Any] | None = None,
+    ):
         super().__init__()
         cfg = config or GameConfig()
         self._setup(cfg, render_mode, illegal_action, cfg.num_moves)
+        self._partners: dict[int, tuple[str, Any]] = {}  # seat -> (name, policy)
+        for agent, spec in (partners or {}).items():
+            if agent not in self._seat:
+                raise ValueError(f"partners: unknown agent {agent!r}; agents are {', '.join(self.possible_agents)}")
+            self._partners[self._seat[agent]] = _make_partner(spec)
+        if len(self._partners) == cfg.players:
+            raise ValueError("partners: every seat is a partner; leave at least one agent to the caller")
+        self.possible_agents = [a for a in self.possible_agents if self._seat[a] not in self._partners]
+        self._observer = None
+        if self._partners:
+            if threads.configured() is None:  # torch's threads for a learned partner
+                threads.configure()
+            self._observer = Observer(self.engine, [pol.encoding for _, pol in self._partners.values()])
+            for _, pol in self._partners.values():
+                if hasattr(pol, "set_mode"):
+                    pol.set_mode("eval")
+        self._pending = 0.0  # rewards of partner moves not yet given to the caller's agents
+        self._partner_moves = 0
+        self._partner_first: dict[int, bool] = {}
         self.rewards: dict[str, float] = {}
         self._cumulative_rewards: dict[str, float] = {}
         self.terminations: dict[str, bool] = {}
@@ -157,7 +202,48 @@ class HanabiAECEnv(_HanabiGame, AECEnv):
         self.truncations = dict.fromkeys(self.agents, False)
         self.infos = {a: {} for a in self.agents}
         self._skip_agent_selection = None
-        self.agent_selection = self.possible_agents[int(self.engine.cur_player[0])]
+        self._pending, self._partner_moves = 0.0, 0
+        if self._partners:
+            self._observer.start()
+            self._partner_first = dict.fromkeys(self._partners, True)
+            for seat, (_, pol) in self._partners.items():
+                pol.reset(1, int(self._rng.integers(0, 2**31 - 1)) + seat)
+            self._play_partners()  # a game ends on the caller's turn at the earliest (partners never all seats)
+        self.agent_selection = self._all_agents[int(self.engine.cur_player[0])]
+
+    @property
+    def _all_agents(self) -> list[str]:
+        return [f"player_{p}" for p in range(self.config.players)]
+
+    def _before_step(self, greedy: int) -> None:
+        """sad_greedy partners: remember the greedy move of the seat about to move."""
+        if self._observer is not None and self._observer.needs_greedy:
+            self._observer.before_step(np.array([greedy], dtype=np.int64))
+
+    def _play_partners(self) -> bool:
+        """Play partner moves while a partner is on turn and the game runs; their rewards go to ``_pending``.
+        Returns whether the game ended."""
+        while self._partners and int(self.engine.status[0]) == 0:
+            seat = int(self.engine.cur_player[0])
+            if seat not in self._partners:
+                return False
+            name, pol = self._partners[seat]
+            obs = self._observer.observe()[pol.encoding][:, seat]
+            legal = self.engine.legal_mask()[:, seat]
+            threads.pin()
+            out = pol.act(obs, legal, np.array([self._partner_first[seat]]))
+            self._partner_first[seat] = False
+            move = int(validate_actions(name, "partner", out, legal)[0])
+            greedy = int(np.asarray(pol.greedy_action())[0]) if hasattr(pol, "greedy_action") else move
+            self._before_step(greedy)
+            self._move[0] = move
+            self._masks = None
+            reward, done = self.engine.step_current(self._move)
+            self._pending += float(reward[0])
+            self._partner_moves += 1
+            if done[0]:
+                return True
+        return int(self.engine.status[0]) != 0
 
     def observe(self, agent: str) -> dict[str, np.ndarray]:
         return self._obs(agent)
@@ -171,11 +257,18 @@ class HanabiAECEnv(_HanabiGame, AECEnv):
         self._cumulative_rewards[agent] = 0.0
         self._move[0] = move  # the agent selected is the seat on turn
         self._masks = None
+        self._before_step(move)
         reward, done = self.engine.step_current(self._move)
-        r = float(reward[0])
+        r = float(reward[0]) + self._pending
+        self._pending = 0.0
+        if self._partners and not done[0]:
+            done = np.array([self._play_partners()])
+            r += self._pending
+            self._pending = 0.0
         self.rewards = dict.fromkeys(self.agents, r)
         for a in self.agents:
-            self.infos[a] = {}
+            self.infos[a] = {"partner_moves": self._partner_moves} if self._partners else {}
+        self._partner_moves = 0
         if replaced:
             self.infos[agent]["illegal_action"] = True
         if done[0]:
@@ -187,7 +280,7 @@ class HanabiAECEnv(_HanabiGame, AECEnv):
             self.agent_selection = agent
             self._deads_step_first()
         else:
-            self.agent_selection = self.possible_agents[int(self.engine.cur_player[0])]
+            self.agent_selection = self._all_agents[int(self.engine.cur_player[0])]
         self._accumulate_rewards()
 
 

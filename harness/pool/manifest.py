@@ -218,8 +218,9 @@ def manifest_text(manifest: dict) -> str:
 
 def load_agent(spec: str, device: str = "cpu", **kwargs):
     """The policy named by ``spec``: a pool id (built by the pool, on ``device``), a registered rule agent that is
-    not in the pool (``lh-bench rule-agents list``: the convention families of pool version 1, graded ids), else a
-    ``MODULE:CLASS`` or ``FILE.py:CLASS`` spec built by :func:`~lh_bench.harness.agent_loading.load_policy` with ``kwargs``.
+    not in the pool (``lh-bench rule-agents list``: the convention families of pool version 1, graded ids), else
+    a ``MODULE:CLASS`` or ``FILE.py:CLASS`` spec built by :func:`~lh_bench.harness.agent_loading.load_policy`
+    with ``kwargs``.
 
     Errors are one line (:class:`~lh_bench.errors.LhBenchError`, exit code 2) naming the spec."""
     from lh_bench.errors import one_line
@@ -232,16 +233,14 @@ def load_agent(spec: str, device: str = "cpu", **kwargs):
         return load_policy(spec, **kwargs)
     pool = load_pool()
     if spec not in pool:
-        from lh_bench.agents.rule_pool import get_rule_agent
         from lh_bench.agents.rule_policy import RuleBasedPolicy
+        from lh_bench.agents.rule_pool import get_rule_agent
 
         try:
             rule = get_rule_agent(spec)
         except KeyError:
-            raise LhBenchError(
-                f"agent {spec!r}: unknown pool id or rule agent (see 'lh-bench pool list', 'lh-bench rule-agents list')",
-                2,
-            ) from None
+            hint = "see 'lh-bench pool list', 'lh-bench rule-agents list'"
+            raise LhBenchError(f"agent {spec!r}: unknown pool id or rule agent ({hint})", 2) from None
         return check_policy_object(spec, RuleBasedPolicy(rule))
     try:
         obj = pool.make_policy(spec, device=device)

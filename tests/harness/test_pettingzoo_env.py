@@ -104,3 +104,52 @@ def test_parallel_env_noop_for_the_seat_not_on_turn_and_render():
         steps += 1
     assert all(term.values()) and set(infos["player_0"]) >= {"score", "status"}
     assert steps == int(env.engine.state.moves[0])
+
+
+# ------------------------------------------------------------------------------------------ pool partners
+def _play_one(env, seed, policy=None):
+    """One game with the caller's single agent; ``policy`` (hle) or uniformly random legal moves. Returns
+    (sum of the agent's rewards, final score, agents seen on turn, partner moves)."""
+    env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    if policy is not None:
+        policy.reset(1, seed)
+    total, seen, partner_moves, first = 0.0, set(), 0, True
+    while True:
+        obs, reward, term, trunc, info = env.last()
+        total += reward
+        partner_moves += info.get("partner_moves", 0)
+        if term or trunc:
+            return total, info["score"], seen, partner_moves
+        seen.add(env.agent_selection)
+        if policy is None:
+            move = int(rng.choice(np.flatnonzero(obs["action_mask"])))
+        else:
+            legal = np.zeros((1, obs["action_mask"].size + 1), np.uint8)
+            legal[0, :-1] = obs["action_mask"]
+            move = int(policy.act(obs["observation"][None], legal, np.array([first]))[0])
+            first = False
+        env.step(move)
+
+
+def test_a_pool_partner_plays_its_seat_inside_the_env():
+    from lh_bench.harness.pool import load_agent
+
+    api_test(pz.env(partners={"player_1": "iggi"}), num_cycles=100)
+    e = pz.raw_env(partners={"player_1": "iggi"})
+    assert e.possible_agents == ["player_0"]
+    results = [_play_one(e, seed, load_agent("iggi")) for seed in range(20)]
+    for total, score, seen, partner_moves in results:
+        assert total == score and seen == {"player_0"} and partner_moves > 0
+    assert np.mean([score for _, score, _, _ in results]) > 12  # iggi with iggi (self-play 17.2), not random play
+    # a learned partner in seat 0 (it moves first in every game, inside reset), a random caller
+    e = pz.raw_env(partners={"player_0": "r2d2-iql-value-t1-s1"})
+    total, score, seen, _ = _play_one(e, 3)
+    assert e.possible_agents == ["player_1"] and seen == {"player_1"} and total == score
+
+
+def test_bad_partner_seats_are_refused():
+    with pytest.raises(ValueError, match="unknown agent 'player_7'"):
+        pz.raw_env(partners={"player_7": "iggi"})
+    with pytest.raises(ValueError, match="every seat is a partner"):
+        pz.raw_env(partners={"player_0": "iggi", "player_1": "piers"})

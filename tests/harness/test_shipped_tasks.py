@@ -36,7 +36,8 @@ def test_partner_counts_and_no_overlap(specs):
         assert len(partners) == counts[name]
         assert not set(partners) & set(held)
         assert d["learner"] not in partners
-        assert not {"r2d2-iql-t1-s1", "r2d2-iql-op-t1-s1", "r2d2-iql-aux-t1-s1"} & set(partners + held)  # the learner's kin
+        kin = {"r2d2-iql-t1-s1", "r2d2-iql-op-t1-s1", "r2d2-iql-aux-t1-s1"}  # the learner's starting point and its kin
+        assert not kin & set(partners + held)
 
 
 def test_partners_start_in_the_band_and_hard_ones_are_mutually_incompatible(specs):

@@ -78,7 +78,8 @@ def test_cp_blocks_give_the_same_numbers_inline_and_on_two_workers():
     for i, j in ((2, 3), (1, 4)):
         direct = play_rule_pair(get_rule_agent(CP_IDS[i]), get_rule_agent(CP_IDS[j]), seeds, seat).mean()
         assert inline.mean[i, j] == inline.mean[j, i] == pytest.approx(direct, abs=1e-12)
-    assert inline.mean[3, 3] > 5 and inline.mean[0, 0] > inline.mean[0, 5]  # piers scores; a family plays best with itself
+    assert inline.mean[3, 3] > 5  # piers scores
+    assert inline.mean[0, 0] > inline.mean[0, 5]  # a graded agent plays better with itself than with another family
 
 
 # ------------------------------------------------------------------------------------------ sweep file
