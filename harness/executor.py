@@ -34,10 +34,40 @@ RAY_OBJECT_STORE_BYTES = 100 * 1024 * 1024
 RAY_ENV = {"RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0", "RAY_USAGE_STATS_ENABLED": "0"}
 
 
+PARENT_POLL_S = 2.0  # how often a worker process checks that the process that started it is alive
+_watching_parent = False
+
+
+def watch_parent() -> None:
+    """In a worker process: SIGTERM to itself as soon as the process that started it is gone, so that a killed
+    sweep or ``pool cp`` leaves no workers running (a cell's run marks itself interrupted on SIGTERM). Once per
+    process; nothing in the main process."""
+    global _watching_parent
+    import multiprocessing
+
+    if _watching_parent or multiprocessing.parent_process() is None:
+        return
+    import signal
+    import threading
+    import time
+
+    _watching_parent = True
+    parent = os.getppid()
+
+    def poll() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL_S)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    threading.Thread(target=poll, name="lh-bench-watch-parent", daemon=True).start()
+
+
 def run_job(fn: Callable[[Any], Any], item: Any, threads: int) -> Any:
     """Run one job in a worker with at most ``threads`` Numba / torch threads (the worker's share of the cores:
     without this every worker would start one thread per core and they would fight for them)."""
     import sys
+
+    watch_parent()
 
     if "numba" in sys.modules or _importable("numba"):
         import numba

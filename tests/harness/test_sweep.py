@@ -255,3 +255,49 @@ def test_ray_retries_a_job_whose_worker_died(ray_executor, inline_sweep, tmp_pat
         assert (Path(c.dir) / "checkpoints").exists()
     _, _, cells1, _ = inline_sweep
     assert list(_results(cells).values()) == list(_results(cells1).values())
+
+
+def test_workers_end_when_the_process_that_started_them_is_killed(tmp_path):
+    """A sweep killed with SIGKILL (or SIGTERM) leaves no worker running its cell on."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    pids = tmp_path / "pids.txt"
+    script = f"""
+import os, time
+from lh_bench.harness.executor import ProcessExecutor
+
+def job(path):
+    with open(path, "a") as f:
+        f.write(f"{{os.getpid()}}\\n")
+    time.sleep(120)
+
+if __name__ == "__main__":
+    ProcessExecutor(2).map(job, [{str(pids)!r}, {str(pids)!r}])
+"""
+    main_py = tmp_path / "main.py"
+    main_py.write_text(script)
+    parent = subprocess.Popen([sys.executable, str(main_py)], cwd=tmp_path)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and (not pids.exists() or len(pids.read_text().split()) < 2):
+        time.sleep(0.2)
+    workers = [int(p) for p in pids.read_text().split()]
+    assert len(workers) == 2
+    parent.send_signal(signal.SIGKILL)
+    parent.wait()
+
+    def alive(pid: int) -> bool:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        with open(f"/proc/{pid}/stat") as f:  # a zombie has ended (it waits for init to reap it)
+            return f.read().split(") ")[-1].split()[0] != "Z"
+
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and any(alive(p) for p in workers):
+        time.sleep(0.2)
+    assert not any(alive(p) for p in workers)
