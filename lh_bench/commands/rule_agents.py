@@ -7,7 +7,6 @@ import time
 
 from lh_bench.errors import LhBenchError
 
-
 POOL_CHOICES = ("shipped", "v1", "graded", "proposed")
 POOL_HELP = (
     "shipped: the rule agents of the default pool, the graded ring + 5 Walton-Rivers agents (default; 'proposed' "
