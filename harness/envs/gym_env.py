@@ -65,7 +65,8 @@ ILLEGAL_MODES = ("raise", "random")
 ENV_ID = "lh_bench/HanabiPartner-v0"
 
 
-def _make_partner(partner: Any):
+def make_partner(partner: Any) -> tuple[str, Any]:
+    """(name, policy) of a partner given as an agent spec (a pool id, a rule agent id, MODULE:CLASS) or a policy."""
     if isinstance(partner, str):
         from lh_bench.harness.pool import load_agent
 
@@ -120,7 +121,7 @@ class HanabiPartnerVectorEnv(VectorEnv):
         self.illegal_action, self.render_mode = illegal_action, render_mode
         if threads.configured() is None:  # torch's threads for a learned partner (and the caller's networks)
             threads.configure(warn=lambda line: warnings.warn(line, stacklevel=3))
-        self.partner_name, self.partner = _make_partner(partner)
+        self.partner_name, self.partner = make_partner(partner)
         if hasattr(self.partner, "set_mode"):
             self.partner.set_mode("eval")
         B, cfg = self.num_envs, self.config

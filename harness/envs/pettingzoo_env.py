@@ -48,20 +48,12 @@ from pettingzoo import AECEnv, ParallelEnv
 from pettingzoo.utils import wrappers
 
 from lh_bench.harness import threads
+from lh_bench.harness.envs.gym_env import make_partner
 from lh_bench.harness.play import Observer, validate_actions
 from lh_bench.suite.engine import EngineInputError, HanabiEngine
 from lh_bench.suite.rules import STATUS_NAMES, TRUNCATED, GameConfig
 
 ILLEGAL_MODES = ("raise", "random")
-
-
-def _make_partner(spec: Any) -> tuple[str, Any]:
-    """(name, policy) of a partner given as an agent spec (a pool id, a rule agent id, MODULE:CLASS) or a policy."""
-    if isinstance(spec, str):
-        from lh_bench.harness.pool import load_agent
-
-        return spec, load_agent(spec)
-    return type(spec).__name__, spec
 
 
 class _HanabiGame:
@@ -171,7 +163,7 @@ class HanabiAECEnv(_HanabiGame, AECEnv):
         for agent, spec in (partners or {}).items():
             if agent not in self._seat:
                 raise ValueError(f"partners: unknown agent {agent!r}; agents are {', '.join(self.possible_agents)}")
-            self._partners[self._seat[agent]] = _make_partner(spec)
+            self._partners[self._seat[agent]] = make_partner(spec)
         if len(self._partners) == cfg.players:
             raise ValueError("partners: every seat is a partner; leave at least one agent to the caller")
         self.possible_agents = [a for a in self.possible_agents if self._seat[a] not in self._partners]
