@@ -54,7 +54,7 @@ import math
 import random
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -257,6 +257,8 @@ class ContinualHarness:
     ):
         self.s = settings
         self.spec, self.budget = settings.spec, settings.budget
+        # the task's protocol with the options the budget preset sets (the lite tier's, docs/budgets.md)
+        self.protocol = replace(self.spec.protocol, **dict(getattr(self.budget, "protocol", None) or {}))
         self.game = self.spec.game_config()
         self.dir = run_dir
         self.checkpointer = Checkpointer(run_dir, settings.keep_checkpoints)
@@ -285,7 +287,7 @@ class ContinualHarness:
             held_out_seen=tuple(self.held_out_seen_ids),
             eval={"games": self.budget.eval_games, "seed": self.spec.seeds.eval},
             few_shot=bool(self.spec.evaluation.few_shot),
-            protocol=self.spec.protocol.as_dict(),
+            protocol=self.protocol.as_dict(),
             learner_id=self.spec.learner.id,
             code={
                 a: source_record(a)
@@ -509,12 +511,12 @@ class ContinualHarness:
         self._call(learner.set_mode, "set_mode", ctx, "train")
         if hasattr(partner, "set_mode"):
             guarded_call(pid, ctx, "set_mode", partner.set_mode, "eval", timeout=self._limit(pid))
-        if self.spec.protocol.partner_exploration:
+        if self.protocol.partner_exploration:
             partner = ExploringPartner(partner)
         seeds = [derive_seed(seed, 0), derive_seed(seed, 1)]
         return play_games(
             self._engine(B), (learner, partner), (self.name, pid), deals, seat0, seeds,
-            learner_role=0, partner_experience=self.spec.protocol.partner_experience, where=ctx,
+            learner_role=0, partner_experience=self.protocol.partner_experience, where=ctx,
             timeout=(self.timeout, self._limit(pid)),
         )  # fmt: skip
 

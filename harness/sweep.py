@@ -12,12 +12,13 @@ A sweep file (YAML, read by :mod:`lh_bench.yaml_io`: safe and bounded)::
                              # (a list-valued keyword: a list of lists, [[64, 64]])
 
 Each cell is keyed by :func:`cell_key`, a content hash of (resolved task spec, agent, seed, budget, code version =
-``lh_bench.__version__`` + git commit when available, and the cell's learner arguments when it has any), and runs in
-its own run directory ``OUT/cells/<key>/`` (:mod:`lh_bench.harness.run_dir`: spec, manifest, checkpoints,
-``results.json``). A cell whose ``results.json`` says ``complete`` is skipped, an unfinished one is resumed from its
-last checkpoint, so a sweep is idempotent and resumable, and the same cell is never run twice across sweeps that
-share ``OUT``: a cell's directory is locked while a process runs it (:mod:`lh_bench.harness.run_session`). Cells are
-executor jobs (:mod:`lh_bench.harness.executor`); a cell's results do not depend on the backend or the worker count.
+``lh_bench.__version__`` + a hash of the committed source folders that decide the numbers, when available, and the
+cell's learner arguments when it has any), and runs in its own run directory ``OUT/cells/<key>/``
+(:mod:`lh_bench.harness.run_dir`: spec, manifest, checkpoints, ``results.json``). A cell whose ``results.json`` says
+``complete`` is skipped, an unfinished one is resumed from its last checkpoint, so a sweep is idempotent and
+resumable, and the same cell is never run twice across sweeps that share ``OUT``: a cell's directory is locked while a
+process runs it (:mod:`lh_bench.harness.run_session`). Cells are executor jobs (:mod:`lh_bench.harness.executor`); a
+cell's results do not depend on the backend or the worker count.
 Learners that are not lh-bench's own code, and code partners of the tasks, run only with ``lh-bench sweep
 --allow-code`` (:func:`code_problems`).
 """
@@ -164,11 +165,19 @@ def _resolve_agent(agent: str, base: Path) -> str:
 
 
 # ------------------------------------------------------------------------------------------ cells
+#: The source folders whose code decides a cell's numbers; edits elsewhere (docs, tests, reports, sweep files)
+#: leave the cell keys, and so a long sweep's finished cells, valid.
+RESULT_CODE = ("suite", "agents", "harness", "lh_bench")
+
+
 def code_version() -> dict:
-    """``{"lh_bench": __version__, "git": commit or None}``: part of every cell key."""
+    """``{"lh_bench": __version__, "git": hash or None}``: part of every cell key. ``git`` is a hash of the
+    committed trees of :data:`RESULT_CODE` (None outside a checkout); the run's manifest records the commit."""
     from lh_bench.provenance import git
 
-    return {"lh_bench": __version__, "git": git("rev-parse", "HEAD")}
+    trees = git("rev-parse", *(f"HEAD:{d}" for d in RESULT_CODE))
+    digest = hashlib.sha256(trees.encode()).hexdigest()[:16] if trees else None
+    return {"lh_bench": __version__, "git": digest}
 
 
 def cell_key(

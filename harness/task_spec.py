@@ -37,7 +37,7 @@ import json
 import os
 import re
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -73,7 +73,7 @@ DEFAULT_PROTOCOL = {"partner_experience": True, "partner_exploration": True}
 #: 5 partners the ER baseline takes about 11 CPU-minutes (21 min wall on 2 busy cores). ``lite`` is the CPU tier
 #: of the paper's protocol (docs/budgets.md): 600 updates per task, an evaluation after the first and the last
 #: epoch of every task with 1,000 games per pair, the paper's few-shot protocol (a fresh buffer of 1,000
-#: sequences from 500 games, 50 updates), 5 runs.
+#: sequences from 500 games, 50 updates), 5 runs, and only the learner's seat in its replay (``protocol``).
 DEFAULT_BUDGETS = {
     "smoke": {
         "epochs_per_task": 2,
@@ -119,6 +119,9 @@ DEFAULT_BUDGETS = {
         "few_shot_updates": 50,
         "few_shot_buffer_size": 1000,
         "few_shot_burn_in": 500,
+        # the one deviation of the tier: the partner seat's transitions stay out of the learner's replay; on the
+        # validation task they erode the learner's play within 30 updates (docs/budgets.md)
+        "protocol": {"partner_experience": False},
     },
     "paper": {
         "epochs_per_task": 500,
@@ -215,12 +218,23 @@ class Budget:
     few_shot_updates: int
     few_shot_buffer_size: int
     few_shot_burn_in: int
+    #: The protocol options this preset sets for its runs (they override the task's ``protocol``), e.g. the
+    #: ``lite`` tier's ``partner_experience: false`` (docs/budgets.md); empty: the task's protocol.
+    protocol: Mapping[str, bool] = field(default_factory=dict, hash=False)
 
     def as_dict(self) -> dict[str, int]:
-        return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "name"}
+        """The sizes (int); :attr:`protocol` is not among them."""
+        return {k: getattr(self, k) for k in BUDGET_KEYS}
+
+    def resolved(self) -> dict[str, Any]:
+        """The sizes, plus ``protocol`` when the preset sets one (the form of a task file's budget)."""
+        out: dict[str, Any] = self.as_dict()
+        if self.protocol:
+            out["protocol"] = dict(self.protocol)
+        return out
 
 
-BUDGET_KEYS = tuple(f.name for f in fields(Budget) if f.name != "name")
+BUDGET_KEYS = tuple(f.name for f in fields(Budget) if f.name not in ("name", "protocol"))
 
 
 @dataclass(frozen=True)
@@ -252,6 +266,10 @@ class TaskSpec:
         if name not in self.budgets:
             raise LhBenchError(f"unknown budget {name!r} (expected one of {', '.join(self.budgets)})", 2)
         return self.budgets[name]
+
+    def protocol_for(self, budget: str) -> Protocol:
+        """The protocol of runs at ``budget``: the task's, with the options the budget preset sets."""
+        return replace(self.protocol, **dict(self.budget(budget).protocol))
 
     def game_config(self):
         """The engine's ``GameConfig`` for this task (imports the engine lazily)."""
@@ -286,7 +304,7 @@ class TaskSpec:
             },
             "protocol": self.protocol.as_dict(),
             "seeds": {"train": list(self.seeds.train), "eval": self.seeds.eval},
-            "budgets": {name: b.as_dict() for name, b in self.budgets.items()},
+            "budgets": {name: b.resolved() for name, b in self.budgets.items()},
         }
         if self.derived_from is not None:
             out["derived_from"] = _thaw(self.derived_from)
@@ -766,7 +784,8 @@ class _Checker:
                     ("seeds", "train"),
                     f"lists {len(seeds.train)} seed(s) but budget {name!r}{origin} has {values['runs']} runs",
                 )
-            out[name] = Budget(name=name, **{k: int(values[k]) for k in BUDGET_KEYS})
+            protocol = {k: bool(v) for k, v in (values.get("protocol") or {}).items()}
+            out[name] = Budget(name=name, **{k: int(values[k]) for k in BUDGET_KEYS}, protocol=_freeze(protocol))
         return out
 
 

@@ -95,6 +95,8 @@ budgets:
     few_shot_updates: 50
     few_shot_buffer_size: 1000
     few_shot_burn_in: 500
+    protocol:
+      partner_experience: false
   paper:
     epochs_per_task: 500
     updates_per_epoch: 200

@@ -258,7 +258,10 @@ def make_spec_text(args: argparse.Namespace) -> str:
     ev = task_spec.DEFAULT_EVALUATION
     linked = {"eval_every": ev["eval_every"], "eval_games": ev["games"], "few_shot_updates": ev["few_shot"]["updates"]}
     doc["budgets"] = {
-        name: {key: {**linked, **preset}[key] for key in task_spec.BUDGET_KEYS}
+        name: {
+            **{key: {**linked, **preset}[key] for key in task_spec.BUDGET_KEYS},
+            **({"protocol": dict(preset["protocol"])} if preset.get("protocol") else {}),
+        }
         for name, preset in task_spec.DEFAULT_BUDGETS.items()
     }
 

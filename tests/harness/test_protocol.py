@@ -121,3 +121,39 @@ def test_exploring_partner_is_reproducible_legal_and_explores_at_the_papers_rate
     for a in runs[0]:
         assert (legal[np.arange(B), a] == 1).all() and (a[B // 2 :] == A - 1).all()
     assert PAPER_EPSILONS.shape == (80,) and PAPER_EPSILONS.max() == pytest.approx(0.1)
+
+
+class _PartnerCounting:
+    """A LinearQLearner that counts the partner-seat steps it is shown."""
+
+    @staticmethod
+    def make():
+        from lh_bench.agents.linear_q import LinearQLearner
+
+        class Counting(LinearQLearner):
+            partner_steps = 0
+
+            def observe_partner(self, obs, legal, action, reward, done, first):
+                type(self).partner_steps += 1
+
+        return Counting
+
+
+@pytest.mark.parametrize("budget_protocol, shown", [(None, True), ({"partner_experience": False}, False)])
+def test_the_budgets_protocol_decides_what_the_run_does_and_records(tmp_path, budget_protocol, shown):
+    from cl_helpers import write_task
+
+    from lh_bench.harness.continual import ContinualHarness, RunSettings
+    from lh_bench.harness.run_dir import RunDir
+    from lh_bench.harness.task_spec import load_task
+
+    smoke = {"epochs_per_task": 1, **({"protocol": budget_protocol} if budget_protocol else {})}
+    spec = load_task(write_task(tmp_path / "t.yaml", partners=("piers",), smoke=smoke), known_agents=lambda a: True)
+    rd = RunDir(tmp_path / "run")
+    rd.create(spec.resolved(), {"test": True})
+    learner = _PartnerCounting.make()
+    agent = "lh_bench.agents.linear_q:LinearQLearner"
+    settings = RunSettings(spec=spec, budget=spec.budget("smoke"), agent=agent, seeds=[3])
+    results = ContinualHarness(settings, rd, make_learner=lambda seed: learner(seed=seed)).run()
+    assert (learner.partner_steps > 0) == shown
+    assert results["protocol"] == {"partner_experience": shown, "partner_exploration": True}

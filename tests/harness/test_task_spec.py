@@ -264,10 +264,24 @@ def test_every_budget_has_the_same_keys():
     keys = set(task_spec.BUDGET_KEYS)
     for name, preset in task_spec.DEFAULT_BUDGETS.items():
         # paper takes eval_every / eval_games / few_shot_updates from the evaluation section
-        assert set(preset) | set(task_spec.EVAL_LINKED) == keys, name
+        assert (set(preset) - {"protocol"}) | set(task_spec.EVAL_LINKED) == keys, name
     paper = task_spec.DEFAULT_BUDGETS["paper"]  # docs/paper-protocol.md#hyperparameters-of-the-released-scripts
     assert (paper["epochs_per_task"], paper["updates_per_epoch"], paper["batch_size"]) == (500, 200, 32)
     assert (paper["replay_buffer_size"], paper["burn_in"]) == (32768, 10000)
+
+
+def test_a_budget_presets_protocol_overrides_the_tasks_for_its_runs(tmp_path):
+    spec = load_task(write_spec(tmp_path, GOOD), known_agents=FAKE_IDS)
+    assert spec.protocol_for("paper") == spec.protocol == task_spec.Protocol()  # the paper's code
+    assert spec.protocol_for("lite") == task_spec.Protocol(partner_experience=False)  # the tier's deviation
+    assert spec.resolved()["budgets"]["lite"]["protocol"] == {"partner_experience": False}
+    text = GOOD + "budgets: {lite: {runs: 1, protocol: {partner_experience: true}}, small: {protocol: {}}}\n"
+    own = load_task(write_spec(tmp_path, text), known_agents=FAKE_IDS)
+    assert own.protocol_for("lite") == task_spec.Protocol() and own.budget("lite").runs == 1
+    assert own.protocol_for("small") == own.protocol
+    bad = GOOD + "budgets: {lite: {protocol: {partner_experience: maybe}}}\n"
+    with pytest.raises(task_spec.LhBenchError, match="budgets.lite.protocol.partner_experience"):
+        load_task(write_spec(tmp_path, bad), known_agents=FAKE_IDS)
 
 
 def test_round_trip_of_resolved_spec(tmp_path):
@@ -356,7 +370,7 @@ def test_schema_is_valid_draft_2020_12():
     schema = task_spec.task_schema()
     assert schema["$schema"].endswith("draft/2020-12/schema")
     jsonschema.Draft202012Validator.check_schema(schema)
-    assert set(schema["$defs"]["budget"]["properties"]) == set(task_spec.BUDGET_KEYS)
+    assert set(schema["$defs"]["budget"]["properties"]) == {*task_spec.BUDGET_KEYS, "protocol"}
 
 
 def test_default_cp_matrix_from_the_pool(tmp_path, monkeypatch, fake_pool):
