@@ -221,6 +221,24 @@ def _matrix(st: _Stats, cfg: GameConfig) -> dict[str, Any]:
     return {"labels": move_labels(cfg), "counts": counts, "probabilities": probs}
 
 
+def response_distance(a: dict[str, Any], b: dict[str, Any]) -> float:
+    """How differently two agents respond to their partner's moves: the total variation between the rows of their
+    action matrices (P(response | partner's last move), float[M, M]), averaged over the partner's moves weighted by
+    how often each is seen in both results' games together. 0: the same responses, 1: disjoint ones. Results
+    are :func:`inspect_agent`'s (or their ``fingerprint.json``); the sampling noise of two runs of one agent on
+    different deals is the scale to read it against (``lh-bench inspect A --compare B``)."""
+    ca, cb = (np.asarray(r["action_matrix"]["counts"], dtype=np.float64) for r in (a, b))
+    if ca.shape != cb.shape:
+        raise ValueError(f"action matrices of different games: {ca.shape} vs {cb.shape}")
+    pa, pb = (c / np.maximum(c.sum(axis=1, keepdims=True), 1.0) for c in (ca, cb))
+    seen = (ca.sum(axis=1) > 0) & (cb.sum(axis=1) > 0)
+    w = (ca.sum(axis=1) + cb.sum(axis=1)) * seen
+    if w.sum() == 0:
+        return float("nan")
+    tv = 0.5 * np.abs(pa - pb).sum(axis=1)
+    return float((w * tv).sum() / w.sum())
+
+
 # ---------------------------------------------------------------------------------------------- output
 FINGERPRINT_ROWS = (
     ("mean_score", "mean score", "{:.2f}"),

@@ -20,6 +20,13 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="evaluation seed: the deals of 'evaluate' (default 0)")
     p.add_argument("--out", help="output folder (default inspect-AGENT[-with-PARTNER])")
     p.add_argument("--batch", type=int, default=1024, help="games played at once (default 1024)")
+    p.add_argument(
+        "--compare",
+        nargs="+",
+        metavar="OTHER",
+        help="also play each OTHER with itself and print how differently it responds to its partner's moves "
+        "(harness/inspect_agent.py: response_distance), beside AGENT against itself on other deals (the noise)",
+    )
     p.set_defaults(func=cmd_inspect)
 
 
@@ -46,4 +53,23 @@ def cmd_inspect(args) -> int:
     print(fingerprint_markdown(result))
     for kind, path in paths.items():
         print(f"wrote {kind}: {path}")
+    if args.compare:
+        print_comparison(args, result)
     return 0
+
+
+def print_comparison(args, result) -> None:
+    """The response distance of AGENT to each ``--compare`` agent (each with itself, on the same deals), and of
+    AGENT to itself on the next seed's deals: two samples of one agent, the scale the others are read against."""
+    from lh_bench.harness.inspect_agent import inspect_agent, response_distance
+
+    def run(agent, seed):
+        return inspect_agent(agent, None, games=args.games, seed=seed, batch=args.batch)
+
+    rows = [
+        (f"{args.agent} (seed {args.seed + 1}: the noise)", response_distance(result, run(args.agent, args.seed + 1)))
+    ]
+    rows += [(other, response_distance(result, run(other, args.seed))) for other in args.compare]
+    print(f"\nresponse distance to {args.agent} (total variation of P(response | partner's move), {args.games} games)")
+    for name, dist in rows:
+        print(f"  {dist:6.3f}  {name}")

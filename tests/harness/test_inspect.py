@@ -7,7 +7,7 @@ import pytest
 
 from lh_bench.cli import main
 from lh_bench.harness.evaluate import eval_deals, evaluate_pair
-from lh_bench.harness.inspect_agent import fingerprint_markdown, inspect_agent, write_report
+from lh_bench.harness.inspect_agent import fingerprint_markdown, inspect_agent, response_distance, write_report
 from lh_bench.harness.pool import load_agent
 
 GAMES = 300
@@ -33,6 +33,20 @@ def test_fingerprints_follow_the_family_conventions(prints):
     assert np.dot(cn["discard_slots"], slots) < 2.0 < np.dot(co["discard_slots"], slots)
     for fp in (cn, co, rn):  # cautious conventions never misplay in self-play
         assert fp["misplay_rate"] == 0.0 and fp["bomb_rate"] == 0.0
+
+
+def test_response_distance_separates_conventions_from_noise(prints):
+    cn, co, rn = (prints[a] for a in ("col-new-01", "col-old-01", "rank-new-01"))
+    assert response_distance(cn, cn) == 0.0
+    again = inspect_agent("col-new-01", games=GAMES, seed=2)  # the same agent on other deals
+    noise = response_distance(cn, again)
+    assert 0.0 < noise < 0.1
+    assert response_distance(cn, rn) > 3 * noise and response_distance(cn, co) > 3 * noise
+    assert response_distance(cn, rn) == pytest.approx(response_distance(rn, cn))
+    disjoint = {"action_matrix": {"counts": np.eye(3)}}
+    assert response_distance(disjoint, {"action_matrix": {"counts": np.eye(3)[[1, 2, 0]]}}) == 1.0
+    with pytest.raises(ValueError, match="different games"):
+        response_distance(disjoint, {"action_matrix": {"counts": np.eye(4)}})
 
 
 def test_counts_are_consistent(prints):
@@ -74,5 +88,12 @@ def test_report_files_and_cli(tmp_path, prints, capsys):
     assert main(["inspect", "iggi", "--partner", "piers", "--games", "20", "--out", str(out)]) == 0
     assert (out / "action_matrix.png").exists() and json.loads((out / "fingerprint.json").read_text())["games"] == 20
     assert "iggi with piers" in capsys.readouterr().out
+    assert main(["inspect", "iggi", "--games", "40", "--out", str(out), "--compare", "iggi", "col-new-01"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    rows = {
+        line.split()[1]: float(line.split()[0])
+        for line in lines[lines.index(next(x for x in lines if x.startswith("response distance"))) + 1 :]
+    }
+    assert rows["iggi"] == 0.0 and rows["col-new-01"] > rows["iggi"] and "iggi (seed 1: the noise)" in "\n".join(lines)
     assert main(["inspect", "no-such-agent", "--games", "5", "--out", str(out)]) == 2
     assert main(["inspect", "iggi", "--games", "0"]) == 2
