@@ -111,8 +111,9 @@ class CLConfig:
         return dataclasses.replace(self, **kw)
 
 
-#: The ``lite`` tier's learning rate: provisional until the validation sweep chooses it (docs/budgets.md)
-LITE_LR = 2.5e-4
+#: The ``lite`` tier's learning rate, chosen on the validation task (docs/budgets.md): the rate of the largest
+#: adaptation among those at which the learner passes the no-op task over a lite task's 600 updates
+LITE_LR = 5e-4
 #: Overrides for the CPU budgets (applied before a class's own defaults and the constructor's options).
 _CPU = dict(target_sync=0, fresh_type=1, torch_threads=1, mtl_batch_factor=1, mtl_buffer_factor=1)
 CPU_PRESETS: dict[str, dict] = {
