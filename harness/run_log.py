@@ -80,7 +80,11 @@ def check_loggers(names: Sequence[str]) -> None:
 
 class TensorBoardLog:
     """Writes the events' values as TensorBoard scalars under ``DIR/tensorboard/seed<S>``, step = the global epoch:
-    ``train/<metric>`` and ``zero_shot/<agent>``, ``few_shot/<agent>`` (the rows of ``metrics.csv``)."""
+    ``train/<metric>`` and ``zero_shot/<agent>``, ``few_shot/<agent>`` (the rows of ``metrics.csv``).
+
+    Each seed's writer opens at the first step this process logs and purges what an earlier process wrote from
+    that step on (``SummaryWriter(purge_step=...)``): after ``--resume`` the epochs redone since the last
+    checkpoint are shown once, not twice."""
 
     def __init__(self, path: Path, partners: Sequence[str], epochs: int):
         self.path, self.partners, self.epochs = Path(path), list(partners), int(epochs)
@@ -91,13 +95,13 @@ class TensorBoardLog:
             if value is None:
                 continue
             tag = f"train/{metric}" if phase == "train" else f"{phase}/{agent}"  # held_out/<agent> too
-            self._writer(seed).add_scalar(tag, float(value), step)
+            self._writer(seed, step).add_scalar(tag, float(value), step)
 
-    def _writer(self, seed: Any):
+    def _writer(self, seed: Any, step: int):
         if seed not in self.writers:
             from torch.utils.tensorboard import SummaryWriter
 
-            self.writers[seed] = SummaryWriter(str(self.path / "tensorboard" / f"seed{seed}"))
+            self.writers[seed] = SummaryWriter(str(self.path / "tensorboard" / f"seed{seed}"), purge_step=int(step))
         return self.writers[seed]
 
     def close(self) -> None:

@@ -112,6 +112,26 @@ def test_log_tensorboard_writes_event_files_per_seed(tmp_path, capsys):
     assert [s.step for s in acc.Scalars("train/train_score")] == [1, 2]  # the global epoch of each task's epoch
 
 
+def test_tensorboard_shows_the_epochs_redone_after_a_resume_once(tmp_path):
+    pytest.importorskip("tensorboard")
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    from lh_bench.harness.run_log import TensorBoardLog
+
+    def log(epochs, score):  # one process's epochs of task 0 (8 epochs per task), then it ends
+        tb = TensorBoardLog(tmp_path, ["piers"], 8)
+        for e in epochs:
+            tb({"event": "epoch", "seed": 3, "task": 0, "epoch": e, "train_score": score + e})
+        tb.close()
+
+    log(range(1, 6), 0.0)  # killed after epoch 5; the last checkpoint was after epoch 2
+    log(range(3, 9), 100.0)  # --resume redoes epochs 3-5, then goes on
+    acc = EventAccumulator(str(tmp_path / "tensorboard" / "seed3"), purge_orphaned_data=True)
+    acc.Reload()
+    points = [(s.step, s.value) for s in acc.Scalars("train/train_score")]
+    assert points == [(1, 1.0), (2, 2.0)] + [(e, 100.0 + e) for e in range(3, 9)]
+
+
 def test_a_learner_in_another_encoding_than_the_tasks_is_warned_about(tmp_path, capsys):
     task = write_task(tmp_path / "t.yaml")  # encoding hle
     out = tmp_path / "run"
