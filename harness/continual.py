@@ -54,7 +54,7 @@ import math
 import random
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -257,8 +257,7 @@ class ContinualHarness:
     ):
         self.s = settings
         self.spec, self.budget = settings.spec, settings.budget
-        # the task's protocol with the options the budget preset sets (the lite tier's, docs/budgets.md)
-        self.protocol = replace(self.spec.protocol, **dict(getattr(self.budget, "protocol", None) or {}))
+        self.protocol = self.spec.protocol_for(self.budget)  # the lite preset's own options (docs/budgets.md)
         self.game = self.spec.game_config()
         self.dir = run_dir
         self.checkpointer = Checkpointer(run_dir, settings.keep_checkpoints)

@@ -267,9 +267,11 @@ class TaskSpec:
             raise LhBenchError(f"unknown budget {name!r} (expected one of {', '.join(self.budgets)})", 2)
         return self.budgets[name]
 
-    def protocol_for(self, budget: str) -> Protocol:
-        """The protocol of runs at ``budget``: the task's, with the options the budget preset sets."""
-        return replace(self.protocol, **dict(self.budget(budget).protocol))
+    def protocol_for(self, budget: str | Budget) -> Protocol:
+        """The protocol of runs at ``budget`` (a name or one of :attr:`budgets`): the task's, with the options the
+        budget preset sets."""
+        preset = self.budget(budget) if isinstance(budget, str) else budget
+        return replace(self.protocol, **dict(preset.protocol))
 
     def game_config(self):
         """The engine's ``GameConfig`` for this task (imports the engine lazily)."""
