@@ -29,8 +29,9 @@ ties by id.
 any partner (exclusions do not apply). Within each such group the members are sorted by ``(S[li, c], id)`` and
 read alternately from the low and the high end (lowest, highest, 2nd lowest, ...); the groups, in name order,
 then give one agent each per round until ``count`` are chosen. **Seen-group** agents (members of the learner's or
-a partner's group that are neither) are chosen the same way into a separate list: they give the learner's
-Intra-CP (its family-mates) and show transfer to the partners' families, reported apart from GIS.
+a partner's group that are neither) are chosen the same way into a separate list, except that the learner's own
+group comes first in each round: they give the learner's Intra-CP (its family-mates; one seen agent is enough when
+the learner's group has another member) and show transfer to the partners' families, reported apart from GIS.
 """
 
 from __future__ import annotations
@@ -236,9 +237,16 @@ def derive_partners(
     return sorted((ids[c] for c in chosen), key=lambda a: (-S[li, index[a]], a))
 
 
-def _spread(S: np.ndarray, index: Mapping[str, int], learner: str, members: Mapping[str, list[str]], count: int):
+def _spread(
+    S: np.ndarray,
+    index: Mapping[str, int],
+    learner: str,
+    members: Mapping[str, list[str]],
+    count: int,
+    first: str | None = None,
+) -> list[str]:
     orders = []
-    for name in sorted(members):
+    for name in sorted(members, key=lambda g: (g != first, g)):
         ranked = sorted(members[name], key=lambda c: (S[index[learner], index[c]], c))
         alternating = []
         lo, hi = 0, len(ranked) - 1
@@ -282,7 +290,8 @@ def derive_held_out(
     members: dict[str, list[str]] = {}
     for agent in pool:
         members.setdefault(group_of[agent], []).append(agent)
-    return _spread(S, index, learner, members, count)
+    first = group_of[learner] if seen else None
+    return _spread(S, index, learner, members, count, first=first)
 
 
 def pair_cp(M: np.ndarray, ids: Sequence[str], agents: Sequence[str]) -> float:

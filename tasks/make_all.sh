@@ -15,7 +15,7 @@ make() {  # make ID DIFFICULTY PARTNERS [EXTRA EXCLUDES...]
     shift 3
     lh-bench tasks make --difficulty "$difficulty" --partners "$k" --learner "$learner" \
         --exclude "${never[@]}" "$@" --held-out 4 --held-out-seen 1 --not-held-out "${not_held_out[@]}" \
-        --id "$id" \
+        --id "$id" --version 2 \
         --out "$id.yaml" --force
 }
 make easy easy 5

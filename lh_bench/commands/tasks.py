@@ -83,6 +83,10 @@ def register(subparsers) -> None:
         "--partner-cp", type=float, default=None, metavar="X", help="aim the mean CP between partners at X instead"
     )
     make.add_argument("--id", dest="task_id", metavar="ID", help="task id (default DIFFICULTY-K)")
+    make.add_argument(
+        "--version", dest="task_version", type=int, default=1, metavar="N",
+        help="task version (default 1; bump it when a task of the same id changes)",
+    )  # fmt: skip
     make.add_argument("--encoding", default="sad", choices=("hle", "sad", "sad_greedy"), help="learner encoding")
     make.add_argument("--out", metavar="FILE", help="write here instead of stdout")
     make.add_argument("--force", action="store_true", help="overwrite --out if it exists")
@@ -140,6 +144,8 @@ def _command_line(args: argparse.Namespace) -> str:
         parts += ["--partner-cp", f"{args.partner_cp:g}"]
     if args.task_id:
         parts += ["--id", args.task_id]
+    if args.task_version != 1:
+        parts += ["--version", str(args.task_version)]
     return shlex.join(parts)
 
 
@@ -179,6 +185,8 @@ def make_spec_text(args: argparse.Namespace) -> str:
 
     from lh_bench.harness import task_derive, task_spec
 
+    if args.task_version < 1:
+        raise LhBenchError(f"--version must be >= 1, got {args.task_version}", 2)
     if args.partners < 1:
         raise LhBenchError(f"--partners must be >= 1, got {args.partners}", 2)
     if args.held_out < 0 or args.held_out_seen < 0:
@@ -235,12 +243,12 @@ def make_spec_text(args: argparse.Namespace) -> str:
         derived["held_out_count"] = args.held_out
         derived["held_out_seen_count"] = args.held_out_seen
         derived["held_out_rule"] = (
-            "held_out: groups of neither the learner nor a partner; held_out_seen: their groups; per group, "
-            "alternately lowest/highest CP with the learner; groups round-robin"
+            "held_out: groups of neither the learner nor a partner; held_out_seen: their groups, the learner's "
+            "first; per group, alternately lowest/highest CP with the learner; groups round-robin"
         )
     doc = {
         "id": args.task_id or f"{args.difficulty}-{args.partners}",
-        "version": 1,
+        "version": args.task_version,
         "description": f"{args.difficulty} task: {args.partners} partners for {args.learner}, derived from CP",
         "players": 2,
         "scoring": dict(task_spec.DEFAULT_SCORING),

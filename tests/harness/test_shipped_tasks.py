@@ -79,3 +79,15 @@ def test_shipped_tasks_are_found_by_name_from_any_directory(tmp_path, monkeypatc
     assert all(f"{n} " in out for n in NAMES) and load_pool().default_learner in out
     assert main(["validate", "harder"]) == 2
     assert "harder: <root>: file not found, and no shipped task" in capsys.readouterr().err
+
+
+def test_every_shipped_task_defines_the_learners_intra_cp(specs):
+    """A seen-group held-out agent shares the learner's pool group, so the report's Intra-CP is a number."""
+    from lh_bench.harness.continual import agent_groups
+
+    for name, spec in specs.items():
+        d = spec.resolved()
+        groups = agent_groups([d["learner"], *d["partners"], *d["held_out"], *d["held_out_seen"]])
+        mates = [a for a in d["partners"] + d["held_out"] + d["held_out_seen"] if groups[a] == groups[d["learner"]]]
+        assert groups[d["learner"]] is not None and mates, name
+        assert spec.version == 2, name

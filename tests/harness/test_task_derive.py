@@ -170,6 +170,16 @@ def test_held_out_agents_come_from_unseen_groups_and_seen_ones_apart():
     assert derive_held_out(M, ids, "L", 4, partners=["d"]) == ["a", "b", "c", "e"]
 
 
+def test_the_learners_own_group_leads_the_seen_agents_so_intra_cp_is_defined():
+    M, ids = hand_matrix()
+    # the learner's group Z sorts after the partner's group Y, yet its member e comes first
+    groups = {"L": "Z", "a": "X", "b": "X", "c": "Y", "d": "Y", "e": "Z"}
+    assert derive_held_out(M, ids, "L", 1, partners=["d"], groups=groups, seen=True) == ["e"]
+    assert derive_held_out(M, ids, "L", 2, partners=["d"], groups=groups, seen=True) == ["e", "c"]
+    # the unseen list is in name order as before
+    assert derive_held_out(M, ids, "L", 2, partners=["d"], groups=groups) == ["a", "b"]
+
+
 # ---------------------------------------------------------------------------------------------------------------
 # the paper's data
 
