@@ -168,15 +168,26 @@ def _resolve_agent(agent: str, base: Path) -> str:
 #: The source folders whose code decides a cell's numbers; edits elsewhere (docs, tests, reports, sweep files)
 #: leave the cell keys, and so a long sweep's finished cells, valid.
 RESULT_CODE = ("suite", "agents", "harness", "lh_bench")
+#: Subfolders of :data:`RESULT_CODE` left out of the key: the command-line front ends (a cell runs through
+#: ``harness.sweep`` and ``harness.continual``, never through ``lh_bench/commands``), so a new report option or
+#: CLI fix does not restart a sweep.
+NOT_RESULT_CODE = ("lh_bench/commands",)
 
 
 def code_version() -> dict:
     """``{"lh_bench": __version__, "git": hash or None}``: part of every cell key. ``git`` is a hash of the
-    committed trees of :data:`RESULT_CODE` (None outside a checkout); the run's manifest records the commit."""
+    committed trees of :data:`RESULT_CODE` without :data:`NOT_RESULT_CODE` (None outside a checkout); the run's
+    manifest records the commit."""
     from lh_bench.provenance import git
 
-    trees = git("rev-parse", *(f"HEAD:{d}" for d in RESULT_CODE))
-    digest = hashlib.sha256(trees.encode()).hexdigest()[:16] if trees else None
+    parts = []
+    for folder in RESULT_CODE:
+        listing = git("ls-tree", "HEAD", f"{folder}/")
+        if listing is None:
+            return {"lh_bench": __version__, "git": None}
+        kept = [line for line in listing.splitlines() if line.split("\t", 1)[-1] not in NOT_RESULT_CODE]
+        parts.append("\n".join(kept))
+    digest = hashlib.sha256("\n".join(parts).encode()).hexdigest()[:16] if any(parts) else None
     return {"lh_bench": __version__, "git": digest}
 
 

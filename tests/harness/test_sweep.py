@@ -128,6 +128,28 @@ def test_cell_keys_change_with_every_ingredient(tmp_path):
     assert sw.cell_key(*base, {"lr": 0.1}) not in {key, sw.cell_key(*base, {"lr": 0.2})}
 
 
+def test_the_code_hash_follows_the_run_code_but_not_the_command_line_front_ends(monkeypatch):
+    import lh_bench.provenance as provenance
+
+    trees = {
+        "suite/": "100644 blob s1\tsuite/engine.py",
+        "agents/": "100644 blob a1\tagents/baselines.py",
+        "harness/": "100644 blob h1\tharness/continual.py",
+        "lh_bench/": "040000 tree c1\tlh_bench/commands\n100644 blob f1\tlh_bench/files.py",
+    }
+    monkeypatch.setattr(provenance, "git", lambda *args: trees[args[-1]])
+    first = sw.code_version()["git"]
+    trees["lh_bench/"] = trees["lh_bench/"].replace("tree c1", "tree c2")  # a report option, a CLI fix
+    assert sw.code_version()["git"] == first
+    trees["harness/"] = trees["harness/"].replace("h1", "h2")  # the loop that makes the numbers
+    second = sw.code_version()["git"]
+    assert second != first
+    trees["lh_bench/"] = trees["lh_bench/"].replace("f1", "f2")  # lh_bench's own modules count
+    assert sw.code_version()["git"] not in {first, second}
+    monkeypatch.setattr(provenance, "git", lambda *args: None)  # outside a checkout
+    assert sw.code_version()["git"] is None
+
+
 def test_learner_args_are_an_axis_of_the_grid_and_reach_the_learner(tmp_path):
     import yaml
 
