@@ -309,3 +309,26 @@ def write_figures(groups: Sequence[RunGroup], out_dir: str | Path, smooth_window
             written += plot_cp(g, out_dir, f"cp_{tslug}_{slug(g.label)}", cp)
             written += plot_training(g, out_dir, f"train_{tslug}_{slug(g.label)}", smooth_window)
     return written
+
+
+# ------------------------------------------------------------------------------------------ rliable
+def plot_performance_profiles(
+    profiles: dict[str, tuple[np.ndarray, np.ndarray]], taus: np.ndarray, out_dir: str | Path, stem: str, xlabel: str
+) -> list[Path]:
+    """One panel: for each method ``label -> (profile float[K], ci float[2, K])`` (from
+    :func:`~.rliable_tables.performance_profiles`), the fraction of (seed, partner) entries above each threshold
+    of ``taus`` float[K], with its CI band; returns the files written."""
+    Figure, Canvas = _mpl()
+    fig = Figure(figsize=(6.4, 4.2))
+    Canvas(fig)
+    ax = fig.subplots()
+    for color, (label, (profile, ci)) in zip(_colors(len(profiles)), profiles.items()):
+        ax.plot(taus, profile, color=color, label=label)
+        ax.fill_between(taus, ci[0], ci[1], color=color, alpha=0.2, linewidth=0)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("fraction of (seed, partner) entries > tau")
+    ax.set_ylim(0, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    return _save(fig, Path(out_dir), stem)

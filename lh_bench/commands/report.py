@@ -41,6 +41,15 @@ def register(subparsers) -> None:
     p.add_argument("--fragment", action="store_true", help="LaTeX: only the table environments, no document")
     p.add_argument("--smooth", type=int, default=1, metavar="N", help="moving average over N checkpoints in plots")
     p.add_argument("--title", default=None, help="document title (md, html, latex)")
+    p.add_argument("--rliable", action="store_true",
+                   help="also the rliable aggregates: IQM, mean, median, optimality gap with stratified-bootstrap "
+                   "CIs and the probability of improvement between methods (and, with --figures, performance "
+                   "profiles); needs pip install -e '.[rliable]'")  # fmt: skip
+    p.add_argument("--rliable-scores", default="final",
+                   choices=("final", "final_few_shot", "end_of_task", "adaptation"),
+                   help="the seeds x partners entries the rliable aggregates take (default final: the zero-shot "
+                   "score with each partner after the last task, /25)")  # fmt: skip
+    p.add_argument("--rliable-reps", type=int, default=2000, metavar="N", help="bootstrap resamples (default 2000)")
     p.set_defaults(func=run)
 
 
@@ -65,6 +74,8 @@ def run(args: argparse.Namespace) -> int:
         raise LhBenchError(f"--digits must be in 0..8, got {args.digits}", 2)
     if args.smooth < 1:
         raise LhBenchError(f"--smooth must be >= 1, got {args.smooth}", 2)
+    if args.rliable_reps < 100:
+        raise LhBenchError(f"--rliable-reps must be >= 100, got {args.rliable_reps}", 2)
     which = _tables(args.tables)
     fmt = args.format or (SUFFIX_FORMATS.get(Path(args.out).suffix.lower(), "md") if args.out else "md")
     runs = load_sources(args.runs)
@@ -85,6 +96,12 @@ def run(args: argparse.Namespace) -> int:
         tables.append(table1(groups, digits=args.digits, a_metric=args.a_metric, forgetting=args.forgetting))
     if 2 in which:
         tables.append(table2(groups, digits=args.digits))
+    if args.rliable:
+        from lh_bench.reports import rliable_tables
+
+        kw = {"scores": args.rliable_scores, "reps": args.rliable_reps}
+        tables.append(rliable_tables.aggregate_table(groups, digits=max(args.digits, 3), **kw))
+        tables += rliable_tables.improvement_table(groups, digits=args.digits, **kw)
     if tables:
         text = render(tables, fmt, title=args.title, standalone=not args.fragment)
         if args.out:
@@ -101,5 +118,15 @@ def run(args: argparse.Namespace) -> int:
         from lh_bench.reports.figures import write_figures
 
         files = write_figures(groups, args.figures, smooth_window=args.smooth)
+        if args.rliable:
+            import numpy as np
+
+            from lh_bench.reports.figures import plot_performance_profiles
+            from lh_bench.reports.rliable_tables import describe, performance_profiles
+
+            taus = np.linspace(0.0, 1.0, 101) if args.rliable_scores != "adaptation" else np.linspace(-0.5, 1.5, 101)
+            prof = performance_profiles(groups, taus, scores=args.rliable_scores, reps=args.rliable_reps)
+            files += plot_performance_profiles(prof, taus, args.figures, f"profile_{args.rliable_scores}",
+                                               f"tau: {describe(args.rliable_scores)}")  # fmt: skip
         print(f"figures: {len(files)} file(s) in {args.figures}", file=sys.stderr)
     return 0
