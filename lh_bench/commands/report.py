@@ -41,6 +41,9 @@ def register(subparsers) -> None:
     p.add_argument("--fragment", action="store_true", help="LaTeX: only the table environments, no document")
     p.add_argument("--smooth", type=int, default=1, metavar="N", help="moving average over N checkpoints in plots")
     p.add_argument("--title", default=None, help="document title (md, html, latex)")
+    p.add_argument("--findings", action="store_true",
+                   help="also the findings table: each finding of the paper tested on the runs (paper value, "
+                   "lh-bench value with its CI over seeds, verdict)")  # fmt: skip
     p.add_argument("--rliable", action="store_true",
                    help="also the rliable aggregates: IQM, mean, median, optimality gap with stratified-bootstrap "
                    "CIs and the probability of improvement between methods (and, with --figures, performance "
@@ -96,6 +99,10 @@ def run(args: argparse.Namespace) -> int:
         tables.append(table1(groups, digits=args.digits, a_metric=args.a_metric, forgetting=args.forgetting))
     if 2 in which:
         tables.append(table2(groups, digits=args.digits))
+    if args.findings:
+        from lh_bench.reports.findings import findings_table
+
+        tables += findings_table(groups, digits=max(args.digits, 3))
     if args.rliable:
         from lh_bench.reports import rliable_tables
 
