@@ -109,6 +109,32 @@ def _best_by(runs: _Runs, target: tuple[str, str], rivals: Sequence[tuple[str, s
     return _paired(series, lambda v: float(v[0] - v[1:].max()))
 
 
+def _best_finding(
+    runs: _Runs,
+    claim: str,
+    paper: str,
+    target: tuple[str, str],
+    rivals: Sequence[tuple[str, str]],
+    key: str,
+    lower: bool,
+    statistic: str,
+) -> Finding:
+    """ "``target`` has the best ``final[key]``" (lowest when ``lower``) against ``rivals``, on shared seeds."""
+    rivals = [k for k in rivals if k != target]
+    if not (runs.has(target) and rivals):
+        return _untested(claim, paper, statistic, f"needs {' '.join(target)} and a rival")
+    v = _best_by(runs, target, rivals, key, lower=lower)
+    return Finding(claim, paper, f"{statistic} ({len(rivals)} rivals)", *_direction(v))
+
+
+def _adam_minus_sgd(runs: _Runs, pairs: Sequence[str], key: str) -> np.ndarray:
+    """Per seed: mean over ``pairs`` (method names with both optimizers) of ``final[key]`` with Adam minus SGD."""
+    series = [runs.values((m, "Adam"), _final(key)) for m in pairs] + [
+        runs.values((m, "SGD"), _final(key)) for m in pairs
+    ]
+    return _paired(series, lambda x: float(x[: len(pairs)].mean() - x[len(pairs) :].mean()))
+
+
 def _ft_rise_and_fall(seed: dict) -> tuple[float, float]:
     """(mean rise of FT from a task's end to the next task's first checkpoint, mean change of FT from a task's
     first checkpoint to its end), over the tasks where FT covers at least one later partner."""
@@ -151,22 +177,18 @@ def findings(groups: Sequence[RunGroup]) -> list[Finding]:
     else:
         out.append(_untested(claim, paper, "ER Adam SP change", "no ER Adam runs"))
 
-    # 3. MTL is the upper bound
-    claim, paper = "multi-task Adam has the highest zero-shot A_T", "0.70 vs <= 0.55"
-    if runs.has(("MTL", "Adam")) and seq:
-        v = _best_by(runs, ("MTL", "Adam"), seq, "zero_shot.A", lower=False)
-        out.append(Finding(claim, paper, "MTL Adam - best sequential A_T", *_direction(v)))
-    else:
-        out.append(_untested(claim, paper, "MTL Adam - best sequential A_T", "needs MTL Adam and others"))
-
-    # 4. ER forgets least among Adam methods
-    claim, paper = "ER forgets least among the Adam methods", "F_T 0.26 vs 0.28-0.62"
-    rivals = [k for k in adam if k != ("ER", "Adam")]
-    if runs.has(("ER", "Adam")) and rivals:
-        v = _best_by(runs, ("ER", "Adam"), rivals, "zero_shot.F", lower=True)
-        out.append(Finding(claim, paper, f"lowest F_T of {len(rivals)} other Adam methods - ER's", *_direction(v)))
-    else:
-        out.append(_untested(claim, paper, "F_T gap to ER Adam", "needs ER Adam and another Adam method"))
+    # 3. MTL is the upper bound; 4. ER forgets least among Adam methods (7 and 8 below)
+    best = {
+        3: ("multi-task Adam has the highest zero-shot A_T", "0.70 vs <= 0.55", ("MTL", "Adam"), seq,
+            "zero_shot.A", False, "MTL Adam - best sequential A_T"),
+        4: ("ER forgets least among the Adam methods", "F_T 0.26 vs 0.28-0.62", ("ER", "Adam"), adam,
+            "zero_shot.F", True, "lowest other Adam F_T - ER's"),
+        7: ("ER SGD forgets least of the sequential methods", "F_T 0.05 vs >= 0.11", ("ER", "SGD"), seq,
+            "zero_shot.F", True, "lowest other F_T - ER SGD's"),
+        8: ("online EWC Adam has the best sequential A_T", "0.55 vs <= 0.52", ("EWCOnline", "Adam"), seq,
+            "zero_shot.A", False, "EWC online Adam - best other A_T"),
+    }  # fmt: skip
+    out += [_best_finding(runs, *best[3]), _best_finding(runs, *best[4])]
 
     # 5. few-shot beats zero-shot with Adam
     claim, paper = "few-shot A_T exceeds zero-shot A_T (Adam)", "+0.08 to +0.19"
@@ -179,43 +201,21 @@ def findings(groups: Sequence[RunGroup]) -> list[Finding]:
     else:
         out.append(_untested(claim, paper, "few - zero-shot A_T", "no Adam runs"))
 
-    # 6-7. SGD forgets less; ER SGD least of all
-    pairs = [(m, "SGD") for m, _ in adam if (m, "SGD") in runs.by]
-    claim, paper = "SGD forgets less than Adam", "F_T lower with SGD for all 5 methods"
-    if pairs:
-        v = _paired(
-            [runs.values((m, "Adam"), _final("zero_shot.F")) for m, _ in pairs]
-            + [runs.values((m, "SGD"), _final("zero_shot.F")) for m, _ in pairs],
-            lambda x: float(x[: len(pairs)].mean() - x[len(pairs) :].mean()),
-        )
-        out.append(Finding(claim, paper, f"F_T Adam - SGD, mean of {len(pairs)} methods", *_direction(v)))
-        claim, paper = "Adam adapts more than SGD", "Adam's current score rises faster (Figure 3, appendix)"
-        v = _paired(
-            [runs.values((m, "Adam"), _final("adaptation.mean")) for m, _ in pairs]
-            + [runs.values((m, "SGD"), _final("adaptation.mean")) for m, _ in pairs],
-            lambda x: float(x[: len(pairs)].mean() - x[len(pairs) :].mean()),
-        )
-        out.append(Finding(claim, paper, f"adaptation Adam - SGD, mean of {len(pairs)} methods", *_direction(v)))
-    else:
-        out.append(_untested(claim, paper, "F_T Adam - SGD", "needs a method with both optimizers"))
-        out.append(_untested("Adam adapts more than SGD", "Adam's current score rises faster (Figure 3, appendix)",
-                             "adaptation Adam - SGD", "needs a method with both optimizers"))  # fmt: skip
-    claim, paper = "ER SGD forgets least of the sequential methods", "F_T 0.05 vs >= 0.11"
-    rivals = [k for k in seq if k != ("ER", "SGD")]
-    if runs.has(("ER", "SGD")) and rivals:
-        v = _best_by(runs, ("ER", "SGD"), rivals, "zero_shot.F", lower=True)
-        out.append(Finding(claim, paper, f"lowest F_T of {len(rivals)} others - ER SGD's", *_direction(v)))
-    else:
-        out.append(_untested(claim, paper, "F_T gap to ER SGD", "needs ER SGD and others"))
+    # 6. SGD forgets less, Adam adapts more; 7. ER SGD forgets least of all
+    pairs = [m for m, _ in adam if (m, "SGD") in runs.by]
+    for claim, paper, key, what in (
+        ("SGD forgets less than Adam", "F_T lower with SGD for all 5 methods", "zero_shot.F", "F_T"),
+        ("Adam adapts more than SGD", "Adam's current score rises faster (Figure 3)", "adaptation.mean", "adaptation"),
+    ):
+        statistic = f"{what} Adam - SGD, mean of {len(pairs)} methods"
+        if pairs:
+            out.append(Finding(claim, paper, statistic, *_direction(_adam_minus_sgd(runs, pairs, key))))
+        else:
+            out.append(_untested(claim, paper, f"{what} Adam - SGD", "needs a method with both optimizers"))
+    out.append(_best_finding(runs, *best[7]))
 
     # 8. online EWC has the best A_T
-    claim, paper = "online EWC Adam has the best sequential A_T", "0.55 vs <= 0.52"
-    rivals = [k for k in seq if k != ("EWCOnline", "Adam")]
-    if runs.has(("EWCOnline", "Adam")) and rivals:
-        v = _best_by(runs, ("EWCOnline", "Adam"), rivals, "zero_shot.A", lower=False)
-        out.append(Finding(claim, paper, f"EWC online Adam - best of {len(rivals)} others", *_direction(v)))
-    else:
-        out.append(_untested(claim, paper, "A_T gap of EWC online Adam", "needs EWC online Adam and others"))
+    out.append(_best_finding(runs, *best[8]))
 
     # 9. Intra-CP and Inter-CP rise
     for key, name, paper in (("intra_cp", "Intra-CP", "+7.06 (IQL+ER)"), ("inter_cp", "Inter-CP", "+8.09 (IQL+ER)")):
