@@ -5,7 +5,9 @@ A *source* given on the command line is one of
 - a run directory (holds ``results.json``; its ``manifest.json`` and ``spec.yaml`` are read when present);
 - a results file (any ``*.json`` with the ``results.json`` layout; a ``manifest.json`` / ``spec.yaml`` beside it
   is read when the file is called ``results.json``);
-- a folder of those: every run directory below it (any depth) and every results-like ``*.json`` directly in it.
+- a folder of those: every run directory below it (any depth) and every results-like ``*.json`` directly in it;
+- ``published:NAME`` (or ``published:NAME/SUB``): the results lh-bench ships in ``reports/published/NAME``
+  (e.g. ``published:hard-lite``, the lite tier's Table 1 runs; ``published:`` alone lists them in the error).
 
 Each is validated against ``harness/results_schema.json`` and returned as a :class:`LoadedRun`, whose ``state`` says
 how the run stands: its ``status``, except that a ``running`` run whose directory's lock is free (its process was
@@ -28,6 +30,30 @@ from lh_bench.yaml_io import YamlError, load_yaml_file
 RESULTS = "results.json"
 MANIFEST = "manifest.json"
 SPEC = "spec.yaml"
+PUBLISHED_PREFIX = "published:"
+PUBLISHED_DIR = Path(__file__).resolve().parent / "published"
+
+
+def published_names() -> list[str]:
+    """The names of the shipped result sets (folders of :data:`PUBLISHED_DIR`), sorted."""
+    if not PUBLISHED_DIR.is_dir():
+        return []
+    return sorted(p.name for p in PUBLISHED_DIR.iterdir() if p.is_dir() and not p.name.startswith(("_", ".")))
+
+
+def resolve_source(source: str | Path) -> Path:
+    """The path a source names: ``published:NAME[/SUB]`` -> the shipped folder (error naming the shipped sets
+    when it does not exist or would leave :data:`PUBLISHED_DIR`); anything else as given."""
+    text = str(source)
+    if not text.startswith(PUBLISHED_PREFIX):
+        return Path(source)
+    name = text[len(PUBLISHED_PREFIX) :].strip("/")
+    target = (PUBLISHED_DIR / name).resolve()
+    inside = target == PUBLISHED_DIR.resolve() or PUBLISHED_DIR.resolve() in target.parents
+    if not name or not inside or not target.exists():
+        shipped = ", ".join(published_names()) or "none"
+        raise LhBenchError(f"{text}: no such published result set (shipped: {shipped})", 2)
+    return target
 
 
 @dataclass
@@ -115,7 +141,7 @@ def _looks_like_results(path: Path) -> bool:
 
 def find_results(source: str | Path) -> list[Path]:
     """The results files a source stands for (see the module docstring), sorted; error if there are none."""
-    src = Path(source)
+    src = resolve_source(source)
     if src.is_file():
         return [src]
     if not src.is_dir():

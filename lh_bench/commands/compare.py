@@ -26,7 +26,7 @@ def register(subparsers) -> None:
         "regression (or, with --two-sided, any change beyond tolerance; with --exact, any per-seed difference).",
     )
     p.add_argument("new", metavar="NEW", help="the runs to check")
-    p.add_argument("baseline", metavar="BASELINE", help="the reference runs")
+    p.add_argument("baseline", metavar="BASELINE", help="the reference runs (or published:NAME, shipped results)")
     p.add_argument("--metrics", nargs="+", default=None, metavar="KEY",
                    help="final metrics to compare (names or fnmatch patterns, e.g. 'zero_shot.*', or 'all'; "
                    "default: A, F, FT, current zero-/few-shot, GIS, learner SP/Intra-CP/Inter-CP after)")  # fmt: skip

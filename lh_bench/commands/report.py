@@ -25,7 +25,8 @@ def register(subparsers) -> None:
         "Inter-CP of the learner before/after) from run directories or results.json files, mean +- 95% CI over "
         "seeds; optionally the figures (Figure 3 panels, GIS per task, Figure 2 CP panels).",
     )
-    p.add_argument("runs", nargs="+", metavar="RUN", help="run directories, results.json files or folders of them")
+    p.add_argument("runs", nargs="+", metavar="RUN",
+                   help="run directories, results.json files, folders of them or published:NAME")  # fmt: skip
     p.add_argument("--format", choices=("md", "latex", "csv", "html"), default=None,
                    help="output format (default: from the --out suffix, else md)")  # fmt: skip
     p.add_argument("--out", metavar="FILE", default=None, help="write the tables here (default stdout)")
