@@ -285,7 +285,10 @@ def make_spec_text(args: argparse.Namespace) -> str:
         lines.append("# held out, seen groups: " + ", ".join(f"{a} ({cp_of[a]:.2f})" for a in held_out_seen))
     text = "\n".join(lines) + "\n" + yaml.safe_dump(doc, sort_keys=False, default_flow_style=False, width=110)
 
-    known = pool.ids if pool.ids is not None else frozenset(ids)
+    from lh_bench.harness import code_policy
+
+    # pool ids, plus your own policies (MODULE:CLASS, FILE.py:CLASS) that a --cp matrix from `pool cp --agents` holds
+    known = code_policy.known_agents(pool.ids if pool.ids is not None else ids)
     label = args.out or "<stdout>"
     base = Path(args.out).parent if args.out else Path(".")
     errors = task_spec.validate_task_text(text, label=label, base_dir=base, known_agents=known)

@@ -6,6 +6,7 @@ from itertools import combinations
 
 import numpy as np
 import pytest
+import yaml
 
 from lh_bench.cli import main
 from lh_bench.harness import task_spec
@@ -280,3 +281,22 @@ def test_make_without_a_learner_uses_the_pools_default_learner(tmp_path, capsys)
     learner = load_pool().default_learner
     assert out.read_text().splitlines()[0].endswith(f"--partners 3 --learner {learner}")
     assert task_spec.load_task(out).learner.id == learner
+
+
+def test_make_takes_your_own_policy_from_a_cp_matrix_of_pool_cp(tmp_path, capsys, monkeypatch):
+    """A CP CSV written by ``pool cp --agents ... my.py:Agent`` names the policy by its code reference; the task
+    derived from it names it as a partner, and validates once the code is allowed."""
+    ids = ["r2d2-iql-t1-s1", "piers", "mine.py:Mine", "gr-noooo-onnnn-co-s5"]
+    M = np.array([[17, 5, 8, 11], [5, 16, 3, 6], [8, 3, 12, 2], [11, 6, 2, 20]], dtype=float)
+    cp = tmp_path / "cp.csv"
+    cp.write_text(",".join([""] + ids) + "\n" + "\n".join(",".join([a] + [f"{x:g}" for x in row])
+                                                          for a, row in zip(ids, M)) + "\n")  # fmt: skip
+    monkeypatch.chdir(tmp_path)
+    argv = ["tasks", "make", "--cp", "cp.csv", "--learner", "r2d2-iql-t1-s1", "--difficulty", "hard"]
+    assert main(argv + ["--partners", "3", "--out", "t.yaml"]) == 0
+    spec = yaml.safe_load((tmp_path / "t.yaml").read_text())
+    assert spec["partners"] == ["gr-noooo-onnnn-co-s5", "mine.py:Mine", "piers"]  # CP 11, 8, 5 with the learner
+    capsys.readouterr()
+    assert main(["validate", "t.yaml"]) == 2
+    assert "partners[1]: 'mine.py:Mine' is code; pass --allow-code" in capsys.readouterr().err
+    assert main(["validate", "t.yaml", "--allow-code"]) == 0
