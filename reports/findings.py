@@ -9,7 +9,8 @@ bootstrap CI of its mean over seeds (:func:`~lh_bench.harness.metrics.bootstrap_
 - ``contradicted``: the CI lies wholly on the other side (a direction finding only);
 - ``not reproduced``: neither (the CI straddles the boundary, or a magnitude lies outside the paper's range);
 - ``too few seeds``: fewer than :data:`MIN_SEEDS` shared seeds (the point value is still shown);
-- ``untested``: the runs needed are not among those given (e.g. no SGD runs, no few-shot ablation).
+- ``untested``: the runs needed are not among those given (e.g. no SGD runs, no few-shot ablation; the replay
+  ablation's ERFIFO and ERReward runs come from ``sweeps/ablation_replay_hard.yaml``).
 
 The paper's numbers are from its Table 1 (hard task, 5 runs), Table 2 and Section 5's text. Scores are /25 unless
 a row says points. ``FT`` is the code's average future score, which includes the initial-self column
@@ -256,8 +257,10 @@ def findings(groups: Sequence[RunGroup]) -> list[Finding]:
     # 11-12. ablations that need their own runs
     out.append(_untested("50 few-shot updates help much more than 10", "Figure 4", "few-shot A_T, 50 - 10 updates",
                          "needs runs with few_shot_updates 10"))  # fmt: skip
-    out.append(_untested("prioritised ER beats FIFO and Reward replay", "Section 5", "ER A_T by replay strategy",
-                         "needs ER runs with other memory priorities"))  # fmt: skip
+    claim, paper = "prioritised ER beats FIFO and Reward replay", "Section 5 (ablation)"
+    rivals = runs.present(("ERFIFO", "ERReward"), "Adam")
+    out.append(_best_finding(runs, claim, paper, ("ER", "Adam"), rivals, "zero_shot.A", False,
+                             "ER A_T - best of ERFIFO / ERReward (sweeps/ablation_replay_hard.yaml)"))  # fmt: skip
     return out
 
 

@@ -85,6 +85,16 @@ def test_adam_vs_sgd_pairs_each_method_with_its_sgd_twin():
     assert f["SGD forgets less than Adam"].verdict == f["Adam adapts more than SGD"].verdict == fd.REPRODUCED
 
 
+def test_the_replay_ablation_compares_er_with_its_fifo_and_reward_variants():
+    claim = "prioritised ER beats FIFO and Reward replay"
+    assert by_claim([group("ER", "Adam", [seed(s) for s in range(3)])])[claim].verdict == fd.UNTESTED
+    er = [seed(s, **{"zero_shot.A": 0.45 + 0.01 * s}) for s in range(3)]
+    fifo = [seed(s, **{"zero_shot.A": 0.40}) for s in range(3)]
+    reward = [seed(s, **{"zero_shot.A": 0.42}) for s in range(3)]
+    f = by_claim([group("ER", "Adam", er), group("ERFIFO", "Adam", fifo), group("ERReward", "Adam", reward)])[claim]
+    assert f.value.mean == pytest.approx(0.04) and f.verdict == fd.REPRODUCED
+
+
 def test_report_prints_the_findings_of_the_published_runs(capsys):
     assert main(["report", str(REPO / "docs" / "results" / "table1-lite"), "--findings", "--tables", ""]) == 0
     out = capsys.readouterr().out
