@@ -475,9 +475,23 @@ class ContinualHarness:
         )  # fmt: skip
         return sd
 
-    def _few_shot_row(self, sd: dict, c: int, ctx: str) -> dict:
+    def few_shot_scores(self, seed: int, learner_sd: dict, checkpoint: int, updates: int) -> dict:
+        """The few-shot row (``{"mean", "sem", "perfect_rate"}``, each float[N+1] over the partners and the initial
+        self) of a learner state ``learner_sd`` saved by this run at ``checkpoint`` for ``seed``, with ``updates``
+        few-shot updates instead of the budget's: the run's own procedure (same burn-in games and evaluation
+        deals). The global generators are seeded from (seed, checkpoint, updates), so the row is reproducible;
+        it differs from the run's recorded row by the replay sampling of the updates. Nothing is written."""
+        self.seed = int(seed)
+        self.initial = self._restore(self.seed, self.checkpointer.initial(self.seed), "few-shot ablation")
+        _seed_global_generators(derive_seed(FEW_SHOT, self.seed, int(checkpoint), int(updates)) % 2**31)
+        ctx = f"seed {seed}, checkpoint {checkpoint}, few-shot ablation with {updates} updates"
+        return self._few_shot_row(learner_sd, int(checkpoint), ctx, updates=int(updates))
+
+    def _few_shot_row(self, sd: dict, c: int, ctx: str, updates: int | None = None) -> dict:
         """For each evaluation agent: a copy of the learner (``begin_few_shot`` if it has one) plays
-        ``few_shot_burn_in`` games with it, trains ``few_shot_updates`` updates, is evaluated and discarded."""
+        ``few_shot_burn_in`` games with it, trains ``updates`` (default ``few_shot_updates``) updates, is
+        evaluated and discarded."""
+        updates = self.budget.few_shot_updates if updates is None else updates
         out = {"mean": [], "sem": [], "perfect_rate": []}
         B = min(self.budget.num_envs, self.budget.few_shot_burn_in)
         n = math.ceil(self.budget.few_shot_burn_in / B)
@@ -490,7 +504,7 @@ class ContinualHarness:
             partner = self.initial if aid == INITIAL_SELF else self._agent(aid)
             for i in range(n):
                 self._play_train(copy_, partner, aid, B, derive_seed(FEW_SHOT, self.seed, c, j, i), f"{at}, burn-in")
-            self._call(copy_.train, "train", at, self.budget.few_shot_updates)
+            self._call(copy_.train, "train", at, updates)
             r = self._pair(copy_, partner, aid, at)
             for key in out:
                 out[key].append(r[key])

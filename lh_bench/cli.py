@@ -41,6 +41,7 @@ COMMAND_TABLE = {
     "watch": ("watch", "play one game and write a step-through HTML page or a hanab.live JSON game"),
     "sweep": ("sweep", "run a grid of tasks x agents x seeds x budgets, resumable, locally or on Ray"),
     "eval": ("evaluate", "an agent's cross-play row against the pool or given partners"),
+    "fewshot": ("fewshot", "the few-shot round of a finished run again with other numbers of updates"),
 }
 
 
@@ -83,6 +84,8 @@ def command_module(name: str):  # noqa: C901 - one explicit import per command (
         from .commands import sweep as m
     elif name == "eval":
         from .commands import evaluate as m
+    elif name == "fewshot":
+        from .commands import fewshot as m
     else:
         raise KeyError(name)
     return m

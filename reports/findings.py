@@ -255,8 +255,19 @@ def findings(groups: Sequence[RunGroup]) -> list[Finding]:
         out.append(_untested(claim, paper, "FT rise / fall", "no Adam runs"))
 
     # 11-12. ablations that need their own runs
-    out.append(_untested("50 few-shot updates help much more than 10", "Figure 4", "few-shot A_T, 50 - 10 updates",
-                         "needs runs with few_shot_updates 10"))  # fmt: skip
+    claim, paper = "50 few-shot updates help much more than 10", "Section 5 (ablation figure)"
+    have = [k for k in adam if all({10, 50} <= set(s.get("few_shot_ablation", {})) for s in runs.by[k].seeds)]
+    if have:
+        v = _paired(
+            [runs.values(k, lambda s: s["few_shot_ablation"][50] - s["few_shot_ablation"][10]) for k in have],
+            lambda x: float(x.mean()),
+        )
+        out.append(Finding(claim, paper, f"few-shot A_T, 50 - 10 updates, mean of {len(have)} Adam methods",
+                           *_direction(v)))  # fmt: skip
+    else:
+        out.append(
+            _untested(claim, paper, "few-shot A_T, 50 - 10 updates", "needs lh-bench fewshot RUN --updates 10 50")
+        )
     claim, paper = "prioritised ER beats FIFO and Reward replay", "Section 5 (ablation)"
     rivals = runs.present(("ERFIFO", "ERReward"), "Adam")
     out.append(_best_finding(runs, claim, paper, ("ER", "Adam"), rivals, "zero_shot.A", False,

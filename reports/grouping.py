@@ -199,6 +199,8 @@ def group_runs(runs: Iterable[LoadedRun]) -> list[RunGroup]:
                 continue
             if seed in g.incomplete:
                 g.incomplete.remove(seed)
+            if seed in run.few_shot_ablation:
+                s = {**s, "few_shot_ablation": run.few_shot_ablation[seed]}
             g.seeds.append(s)
             have[seed] = s
     for g in groups.values():
@@ -208,7 +210,7 @@ def group_runs(runs: Iterable[LoadedRun]) -> list[RunGroup]:
 
 def _canon(seed_result: Mapping) -> str:
     """Comparable form of a seed's results (training diagnostics left out: they may differ in the last bits)."""
-    return json.dumps({k: v for k, v in seed_result.items() if k != "train"}, sort_keys=True)
+    return json.dumps({k: v for k, v in seed_result.items() if k not in ("train", "few_shot_ablation")}, sort_keys=True)
 
 
 # ------------------------------------------------------------------------------------------ statistics

@@ -67,6 +67,8 @@ class LoadedRun:
     spec: dict = field(default_factory=dict)
     state: str = "complete"
     holder: int | None = None
+    #: seed -> {updates: few-shot A_T} from a ``few_shot_ablation.json`` beside the results (``lh-bench fewshot``)
+    few_shot_ablation: dict = field(default_factory=dict)
 
     def note(self) -> str | None:
         """A line for a run that is not complete, else None."""
@@ -127,8 +129,27 @@ def load_results_file(path: str | Path) -> LoadedRun:
         where = "/".join(str(p) for p in exc.absolute_path) or "<root>"
         raise LhBenchError(f"{path}: not a valid results.json ({where}: {exc.message})", 2) from None
     manifest, spec = _read_side(path.parent) if path.name == RESULTS else ({}, {})
+    ablation = _read_ablation(path.parent) if path.name == RESULTS else {}
     state, holder = run_state(path, results)
-    return LoadedRun(path=path, results=results, manifest=manifest, spec=spec, state=state, holder=holder)
+    return LoadedRun(path=path, results=results, manifest=manifest, spec=spec, state=state, holder=holder,
+                     few_shot_ablation=ablation)  # fmt: skip
+
+
+def _read_ablation(folder: Path) -> dict:
+    """seed -> {updates (int): few-shot A_T} of ``folder/few_shot_ablation.json`` ({} when absent); a file that
+    is not such an ablation is an error naming it."""
+    from lh_bench.harness.few_shot_ablation import ABLATION_FILE
+
+    path = folder / ABLATION_FILE
+    if not path.is_file():
+        return {}
+    data = _read_json(path)
+    try:
+        return {
+            int(e["seed"]): {int(u): float(row["few_shot_A"]) for u, row in e["rows"].items()} for e in data["per_seed"]
+        }
+    except (KeyError, TypeError, ValueError, AttributeError):
+        raise LhBenchError(f"{path}: not a few-shot ablation written by lh-bench fewshot", 2) from None
 
 
 def _looks_like_results(path: Path) -> bool:

@@ -95,6 +95,15 @@ def test_the_replay_ablation_compares_er_with_its_fifo_and_reward_variants():
     assert f.value.mean == pytest.approx(0.04) and f.verdict == fd.REPRODUCED
 
 
+def test_the_few_shot_ablation_reads_lh_bench_fewshot_results():
+    claim = "50 few-shot updates help much more than 10"
+    plain = by_claim([group("Naive", "Adam", [seed(s) for s in range(3)])])[claim]
+    assert plain.verdict == fd.UNTESTED and "lh-bench fewshot" in plain.statistic
+    seeds = [{**seed(s), "few_shot_ablation": {10: 0.40, 50: 0.46 + 0.01 * s}} for s in range(3)]
+    f = by_claim([group("Naive", "Adam", seeds)])[claim]
+    assert f.value.mean == pytest.approx(0.07) and f.verdict == fd.REPRODUCED
+
+
 def test_report_prints_the_findings_of_the_published_runs(capsys):
     assert main(["report", str(REPO / "docs" / "results" / "table1-lite"), "--findings", "--tables", ""]) == 0
     out = capsys.readouterr().out

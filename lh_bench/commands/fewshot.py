@@ -1,0 +1,59 @@
+"""``lh-bench fewshot RUN --updates 10 50``: the paper's few-shot ablation on a finished run.
+
+The learner's state at the end of the last task gets the run's few-shot round again with each number of updates
+(:mod:`lh_bench.harness.few_shot_ablation`); the per-partner scores and the few-shot A_T per seed are printed and
+written to ``RUN/few_shot_ablation.json``, which ``lh-bench report --findings`` reads ("50 few-shot updates help
+much more than 10").
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from lh_bench.errors import LhBenchError
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "fewshot",
+        help="the few-shot round of a finished run again with other numbers of updates",
+        description="For each complete seed of RUN, give the learner's state at the end of the last task the "
+        "run's few-shot round (fresh copy, burn-in games, U updates, evaluation on the run's deals) for each U of "
+        "--updates; print the scores and the few-shot A_T per U and write RUN/few_shot_ablation.json.",
+    )
+    p.add_argument("run", metavar="RUN", help="a finished run directory (its checkpoints kept at task ends)")
+    p.add_argument("--updates", nargs="+", type=int, default=[10, 50], metavar="U",
+                   help="numbers of few-shot updates (default 10 50; 0 reproduces the zero-shot row)")  # fmt: skip
+    p.add_argument("--seeds", nargs="+", type=int, default=None, metavar="S", help="only these seeds")
+    p.add_argument("--device", default=None, help="device of the learner (default: the run's)")
+    p.add_argument("--force", action="store_true", help="replace an existing few_shot_ablation.json")
+    p.add_argument("--threads", type=int, default=None, metavar="N",
+                   help="torch threads (default LH_BENCH_TORCH_THREADS or 1; see docs/performance.md)")  # fmt: skip
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from tabulate import tabulate
+
+    from lh_bench.harness import threads
+    from lh_bench.harness.few_shot_ablation import ABLATION_FILE, few_shot_ablation, write_ablation
+
+    out = Path(args.run) / ABLATION_FILE
+    if out.exists() and not args.force:
+        raise LhBenchError(f"{out} exists (use --force to replace it)", 2)
+    threads.configure(args.threads)
+    ablation = few_shot_ablation(args.run, args.updates, args.seeds, args.device)
+    agents = ablation["agents"]
+    rows = []
+    for entry in ablation["per_seed"]:
+        for u, row in entry["rows"].items():
+            rows.append([entry["seed"], u, *row["mean"], row["few_shot_A"]])
+        blank = [None] * len(agents)
+        rows.append([entry["seed"], "run's own", *blank, entry["recorded_few_shot_A"]])
+    print(tabulate(rows, headers=["seed", "updates", *agents, "few-shot A"], floatfmt=".3f", missingval=""))
+    path = write_ablation(args.run, ablation, force=args.force)
+    print(f"wrote {path}", file=sys.stderr)
+    return 0
