@@ -1,5 +1,12 @@
 # The first seed of sweeps/table1_hard.yaml (the same cells): one run of every method on the hard task at lite.
 #   lh-bench sweep sweeps/table1_hard_seed10.yaml --out runs/table1 --workers 2
+# Table 1's cells run on the code of commit e412175 (a cell's key hashes the code that makes its numbers), from a
+# git worktree of that commit, so that later commits to suite/, agents/, harness/ and lh_bench/ neither restart
+# nor mix them (from the repository root; runs/ is shared):
+#   git worktree add --detach ../table1-code e412175 && python3 -m venv ../table1-venv
+#   ../table1-venv/bin/pip install torch==2.13.0 && ../table1-venv/bin/pip install -e ../table1-code
+#   out="$PWD/runs/table1"; (cd ../table1-code && ../table1-venv/bin/lh-bench sweep sweeps/table1_hard_seed10.yaml --out "$out" --workers 1) &
+#   (a second such process beside it takes the next free cell)
 tasks: [../tasks/hard.yaml]
 agents:
   - lh_bench.agents.baselines:Naive
