@@ -20,8 +20,11 @@ redone. The final metrics (A, F, GIS, SP, ...) are in ``results.json``.
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
-from collections.abc import Iterable, Sequence
+import os
+import re
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -29,7 +32,7 @@ from lh_bench.errors import LhBenchError
 from lh_bench.files import atomic_write_text
 
 COLUMNS = ("seed", "task", "partner", "epoch", "global_epoch", "phase", "agent", "metric", "value")
-LOGGERS = ("tensorboard",)
+LOGGERS = ("tensorboard", "wandb")
 
 
 def metric_rows(events: Iterable[dict], partners: Sequence[str], epochs: int) -> list[tuple]:
@@ -76,6 +79,11 @@ def check_loggers(names: Sequence[str]) -> None:
                 raise LhBenchError(
                     "--log tensorboard needs the tensorboard package: pip install 'lh-bench[tensorboard]'", 2
                 ) from None
+        if name == "wandb":
+            try:
+                import wandb  # noqa: F401
+            except ImportError:
+                raise LhBenchError("--log wandb needs the wandb package: pip install 'lh-bench[wandb]'", 2) from None
 
 
 class TensorBoardLog:
@@ -107,3 +115,57 @@ class TensorBoardLog:
     def close(self) -> None:
         for w in self.writers.values():
             w.close()
+
+
+class WandbLog:
+    """Logs the values of ``metrics.csv`` to Weights & Biases: one W&B run per seed (id ``<run dir>-seed<S>``,
+    group = the run directory's name, ``config`` = task, agent, budget and seed), the same keys as
+    :class:`TensorBoardLog` (``train/<metric>``, ``zero_shot/<agent>``, ...) at step = the global epoch. The W&B
+    run's files go under ``DIR/wandb``; project and mode come from W&B's own settings (``WANDB_PROJECT``, default
+    ``lh-bench``; ``WANDB_MODE=offline`` to log without an account). After ``--resume`` the W&B run with the same
+    id is continued; W&B ignores the steps it has already seen, so the epochs redone since the last checkpoint
+    keep their first values there (metrics.csv holds the redone ones). The id also holds a hash of the run
+    directory's absolute path."""
+
+    def __init__(self, path: Path, partners: Sequence[str], epochs: int, config: Mapping[str, Any] | None = None):
+        self.path, self.partners, self.epochs = Path(path), list(partners), int(epochs)
+        self.config = dict(config or {})
+        self.runs: dict = {}
+        self.active: Any = None
+
+    def __call__(self, event: dict) -> None:
+        by_step: dict[tuple, dict[str, float]] = {}
+        for seed, _, _, _, step, phase, agent, metric, value in metric_rows([event], self.partners, self.epochs):
+            if value is not None:
+                tag = f"train/{metric}" if phase == "train" else f"{phase}/{agent}"
+                by_step.setdefault((seed, int(step)), {})[tag] = float(value)
+        for (seed, step), values in by_step.items():
+            self._run(seed).log(values, step=step)
+
+    def _run(self, seed: Any):
+        if seed not in self.runs:
+            import wandb
+
+            if self.active is not None:  # seeds run one after the other: one W&B run at a time
+                self.active.finish()
+            (self.path / "wandb").mkdir(parents=True, exist_ok=True)
+            name = f"{self.path.name}-seed{seed}"
+            self.runs[seed] = wandb.init(
+                project=os.environ.get("WANDB_PROJECT") or "lh-bench", id=_wandb_id(self.path, seed), name=name,
+                group=self.path.name, dir=str(self.path), config={**self.config, "seed": seed}, resume="allow",
+                reinit=True,
+            )  # fmt: skip
+            self.active = self.runs[seed]
+        return self.runs[seed]
+
+    def close(self) -> None:
+        if self.active is not None:
+            self.active.finish()
+            self.active = None
+
+
+def _wandb_id(path: Path, seed: Any) -> str:
+    """The W&B run id of one seed of a run directory: its name, the seed and a hash of its absolute path (two
+    runs called ``run`` in different folders stay apart); letters, digits, ``-`` and ``_`` only, as W&B wants."""
+    digest = hashlib.sha256(str(Path(path).resolve()).encode()).hexdigest()[:10]
+    return re.sub(r"[^A-Za-z0-9_-]+", "-", f"{Path(path).name[:80]}-seed{seed}-{digest}")

@@ -24,8 +24,8 @@ class RunRequest:
     """What to run. ``task``: a task file or a shipped task's name; ``agent``: the learner's ``MODULE:CLASS`` /
     ``FILE.py:CLASS``; ``seeds``: None for the budget's ``runs`` seeds; ``overrides``: (``key.path``, value) pairs
     (``budget.KEY`` is the chosen budget's); ``learner_args``: keywords for the learner's constructor;
-    ``loggers``: extra loggers (``tensorboard``); ``out``: None for ``runs/ID-BUDGET-SEEDS``; ``threads``: torch's
-    threads (None: :func:`~lh_bench.harness.threads.default_threads`)."""
+    ``loggers``: extra loggers (``tensorboard``, ``wandb``); ``out``: None for ``runs/ID-BUDGET-SEEDS``;
+    ``threads``: torch's threads (None: :func:`~lh_bench.harness.threads.default_threads`)."""
 
     task: str | Path
     agent: str
@@ -58,7 +58,7 @@ def run_task(req: RunRequest, progress: Callable[[int, int, int], Any] | None = 
     from . import preflight, threads, watchdog
     from .continual import ContinualHarness, RunSettings, check_learner_args
     from .run_dir import build_manifest
-    from .run_log import TensorBoardLog, check_loggers
+    from .run_log import TensorBoardLog, WandbLog, check_loggers
     from .run_session import RESUMABLE, RunSession
 
     for seed in list(req.seeds or []) or [None]:
@@ -103,6 +103,10 @@ def run_task(req: RunRequest, progress: Callable[[int, int, int], Any] | None = 
                     listeners.append(progress(len(seeds), len(spec.partners), budget.epochs_per_task))
                 if "tensorboard" in req.loggers:
                     listeners.append(TensorBoardLog(out, spec.partners, budget.epochs_per_task))
+                if "wandb" in req.loggers:
+                    config = {"task": spec.id, "task_version": spec.version, "agent": req.agent, **identity,
+                              "budget": budget.resolved(), "budget_name": budget.name}  # fmt: skip
+                    listeners.append(WandbLog(out, spec.partners, budget.epochs_per_task, config))
                 harness = ContinualHarness(settings, run_dir, on_event=_fan_out(listeners))
                 results = harness.run(resume=session.resume)
         except (Exception, KeyboardInterrupt, Terminated) as exc:

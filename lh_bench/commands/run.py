@@ -49,8 +49,8 @@ def register(subparsers) -> None:
     )  # fmt: skip
     p.add_argument(
         "--log", default="", metavar="LOGGERS",
-        help="extra loggers, comma-separated: tensorboard (needs the tensorboard package); metrics.csv is always "
-        "written",
+        help="extra loggers, comma-separated: tensorboard, wandb (each needs its package; W&B reads WANDB_PROJECT "
+        "and WANDB_MODE); metrics.csv is always written",
     )  # fmt: skip
     p.add_argument("--out", default=None, metavar="DIR", help="run directory (default runs/TASK-BUDGET-SEEDS)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")

@@ -132,6 +132,54 @@ def test_tensorboard_shows_the_epochs_redone_after_a_resume_once(tmp_path):
     assert points == [(1, 1.0), (2, 2.0)] + [(e, 100.0 + e) for e in range(3, 9)]
 
 
+class FakeWandb:
+    """Stands in for the wandb package: records every run's init keywords, logged values and finish."""
+
+    def __init__(self):
+        self.runs = []
+
+    def init(self, **kw):
+        run = type("Run", (), {})()
+        run.kw, run.logged, run.finished = kw, [], False
+        run.log = lambda values, step: run.logged.append((step, dict(values)))
+        run.finish = lambda: setattr(run, "finished", True)
+        self.runs.append(run)
+        return run
+
+
+def test_log_wandb_logs_the_metrics_csv_values_per_seed(tmp_path, monkeypatch):
+    import sys
+
+    fake = FakeWandb()
+    monkeypatch.setitem(sys.modules, "wandb", fake)
+    monkeypatch.setenv("WANDB_PROJECT", "my-project")
+    task = write_task(tmp_path / "t.yaml")
+    out = tmp_path / "run"
+    assert _run(task, out, "--seeds", "5", "6", "--log", "wandb", "--set", "budget.epochs_per_task=1") == 0
+    assert [r.kw["config"]["seed"] for r in fake.runs] == [5, 6] and all(r.finished for r in fake.runs)
+    first = fake.runs[0].kw
+    assert first["project"] == "my-project" and first["group"] == "run" and first["resume"] == "allow"
+    assert first["id"].startswith("run-seed5-") and first["id"] != fake.runs[1].kw["id"]
+    assert first["config"]["budget"]["epochs_per_task"] == 1 and first["config"]["agent"] == LEARNER
+    with open(out / "metrics.csv", newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r["seed"] == "5" and r["value"] != ""]
+    logged = {(step, tag): v for step, values in fake.runs[0].logged for tag, v in values.items()}
+    for r in rows:  # every value of metrics.csv, under the TensorBoard tag, at its global epoch
+        tag = f"train/{r['metric']}" if r["phase"] == "train" else f"{r['phase']}/{r['agent']}"
+        assert logged[(int(r["global_epoch"]), tag)] == pytest.approx(float(r["value"]))
+    assert len(logged) == len(rows)
+
+
+def test_log_wandb_without_the_package_names_the_extra(tmp_path, monkeypatch, capsys):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "wandb", None)  # import wandb raises ImportError
+    task = write_task(tmp_path / "t.yaml")
+    assert _run(task, tmp_path / "run", "--log", "wandb") == 2
+    assert "--log wandb needs the wandb package: pip install 'lh-bench[wandb]'" in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()
+
+
 def test_a_learner_in_another_encoding_than_the_tasks_is_warned_about(tmp_path, capsys):
     task = write_task(tmp_path / "t.yaml")  # encoding hle
     out = tmp_path / "run"
