@@ -12,7 +12,8 @@ the R2D2 baselines' do (``tests/harness/test_few_shot_ablation.py``).
 The result (``few_shot_ablation.json`` in the run directory, written atomically, never over an existing one
 without ``force``)::
 
-    {"format": 1, "run": DIR, "updates": [10, 50], "agents": [partners..., "initial_self"], "per_seed": [
+    {"format": 1, "run": DIR, "updates": [10, 50], "agents": [partners..., "initial_self"], "commit": "...",
+     "per_seed": [
         {"seed": 10, "checkpoint": 10, "recorded_few_shot_A": 0.47, "recorded_zero_shot_A": 0.46,
          "rows": {"10": {"mean": [...], "sem": [...], "perfect_rate": [...], "few_shot_A": 0.45}, "50": {...}}}]}
 """
@@ -28,6 +29,7 @@ import numpy as np
 
 from lh_bench.errors import LhBenchError
 from lh_bench.files import atomic_write_json
+from lh_bench.provenance import git_commit
 
 from . import metrics
 from .code_policy import known_agents
@@ -84,6 +86,7 @@ def few_shot_ablation(
         "run": str(run_dir),
         "updates": [int(u) for u in updates],
         "agents": list(results["eval_agents"]),
+        "commit": git_commit(),
         "per_seed": [],
     }
     for seed in chosen:

@@ -86,7 +86,7 @@ def test_bad_options_are_one_line_and_write_nothing(tmp_path, capsys):
         (["--set", "budgets.smoke.nope=1"], "budgets.smoke.nope: unknown key"),
         (["--learner-arg", "epsilonn=1"], "takes no keyword 'epsilonn' (it takes: seed, budget, config, lr"),
         (["--learner-arg", "budget=1"], "'budget' is passed by the harness"),
-        (["--log", "wandb"], "--log 'wandb': unknown logger"),
+        (["--log", "mlflow"], "--log 'mlflow': unknown logger (expected one of tensorboard, wandb)"),
     ]
     for extra, message in cases:
         assert _run(task, out, *extra) == 2
