@@ -45,4 +45,4 @@ def test_the_shipped_sets_are_valid_runs():
     for name in results_io.published_names():
         runs = results_io.load_sources([f"published:{name}"])
         assert runs and all(r.state == "complete" for r in runs), name
-        assert all(r.manifest for r in runs), f"{name}: every run ships its manifest.json"
+        assert all(r.manifest and r.spec for r in runs), f"{name}: every run ships its manifest.json and spec.yaml"
