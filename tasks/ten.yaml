@@ -14,7 +14,7 @@
 #   10  gr-nnnoo-ooonn-co-s1       3.012
 # mean                            4.538
 # mean CP between partners: 8.835
-# held out: gr-nnnnn-ooooo-cn-s6-t2-r (1.60), gr-nnnno-oooon-co-s6-t2-r (1.84), gr-ooonn-nnnoo-co-s6-t2-r (3.62), r2d2-sad-t1-s1 (0.49)
+# held out: gr-nnnnn-ooooo-cn-s6-t2-r (1.60), gr-nnnno-oooon-co-s6-t2-r (1.84), gr-ooonn-nnnoo-co-s6-t2-r (3.62), r2d2-sad-t1-s1 (0.57)
 # held out, seen groups: r2d2-iql-t1-s1 (17.68)
 id: ten
 version: 2

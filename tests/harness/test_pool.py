@@ -64,7 +64,8 @@ def test_shipped_matrix_reproduces_learned_pairs(pool, cp, tmp_path, monkeypatch
     """Pairs with learned agents go through the policy protocol (network inference), not the rule kernel."""
     monkeypatch.setenv("LH_BENCH_CACHE", str(tmp_path))
     # in the matrix's order: the agent listed first takes the deal plan's "row" seat of each game
-    ids = sorted(["r2d2-iql-t1-s1", "gr-oonnn-nnooo-co-s1", "r2d2-sad-t1-s1"], key=cp.ids.index)
+    # the default learner's row too: its pairs with other learned agents once drifted from the code (a cached entry)
+    ids = sorted(["r2d2-iql-t1-s1", "gr-oonnn-nnooo-co-s1", "r2d2-sad-t1-s1", "r2d2-iql-value-t1-s1"], key=cp.ids.index)
     again = compute_cp(pool, ids, games=cp.games, seed=cp.seed, use_cache=False, quiet=True)
     assert np.array_equal(np.round(again.mean, 4), cp.sub(ids).mean)
 
