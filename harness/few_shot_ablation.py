@@ -21,7 +21,6 @@ without ``force``)::
 from __future__ import annotations
 
 import dataclasses
-import json
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -40,13 +39,6 @@ ABLATION_FILE = "few_shot_ablation.json"
 FORMAT = 1
 
 
-def _read(path: Path) -> dict:
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as exc:
-        raise LhBenchError(f"{path}: cannot read ({type(exc).__name__})", 2) from None
-
-
 def harness_for(run_dir: str | Path, updates: int = 0, device: str | None = None):
     """A :class:`~lh_bench.harness.continual.ContinualHarness` of a finished run (its spec.yaml, manifest and
     budget, with ``few_shot_updates`` = ``updates``); reads only."""
@@ -56,7 +48,7 @@ def harness_for(run_dir: str | Path, updates: int = 0, device: str | None = None
     for need in (rd.spec_path, rd.manifest_path, rd.results_path):
         if not need.is_file():
             raise LhBenchError(f"{run_dir}: not a run directory (no {need.name})", 2)
-    manifest = _read(rd.manifest_path)
+    manifest = rd.read_manifest()
     spec = load_task(rd.spec_path, known_agents(pool_info().ids))
     budget = dataclasses.replace(spec.budget(manifest["budget"]), few_shot_updates=int(updates))
     settings = RunSettings(
@@ -74,13 +66,14 @@ def few_shot_ablation(
     if not updates or any(int(u) < 0 for u in updates):
         raise LhBenchError("few-shot ablation: give one or more numbers of updates >= 0", 2)
     harness, rd = harness_for(run_dir, 0, device)
-    results = _read(rd.results_path)
+    results = rd.read_results()
     T = len(results["partners"])
     per_seed = {int(s["seed"]): s for s in results["per_seed"] if s.get("complete")}
     chosen = [int(s) for s in seeds] if seeds else sorted(per_seed)
     missing = [s for s in chosen if s not in per_seed]
     if missing or not chosen:
-        raise LhBenchError(f"{run_dir}: no complete seed {missing or ''} to ablate".replace(" ''", ""), 2)
+        asked = f" among {missing}" if missing else ""
+        raise LhBenchError(f"{run_dir}: no complete seed{asked} to ablate", 2)
     out = {
         "format": FORMAT,
         "run": str(run_dir),
@@ -111,11 +104,18 @@ def few_shot_ablation(
     return out
 
 
-def write_ablation(run_dir: str | Path, ablation: dict, force: bool = False) -> Path:
-    """Write ``ablation`` to the run's :data:`ABLATION_FILE` (atomically; refuses to replace one unless
-    ``force``); returns its path."""
+def ablation_path(run_dir: str | Path, force: bool = False) -> Path:
+    """The run's :data:`ABLATION_FILE`; LhBenchError when one exists and ``force`` is not given (checked before
+    the games are played and again before writing)."""
     path = Path(run_dir) / ABLATION_FILE
     if path.exists() and not force:
         raise LhBenchError(f"{path} exists (use --force to replace it)", 2)
+    return path
+
+
+def write_ablation(run_dir: str | Path, ablation: dict, force: bool = False) -> Path:
+    """Write ``ablation`` to the run's :data:`ABLATION_FILE` atomically (see :func:`ablation_path`); returns its
+    path."""
+    path = ablation_path(run_dir, force)
     atomic_write_json(path, ablation)
     return path

@@ -11,8 +11,6 @@ from __future__ import annotations
 import argparse
 import sys
 
-from lh_bench.errors import LhBenchError
-
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
@@ -34,16 +32,12 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from tabulate import tabulate
 
     from lh_bench.harness import threads
-    from lh_bench.harness.few_shot_ablation import ABLATION_FILE, few_shot_ablation, write_ablation
+    from lh_bench.harness.few_shot_ablation import ablation_path, few_shot_ablation, write_ablation
 
-    out = Path(args.run) / ABLATION_FILE
-    if out.exists() and not args.force:
-        raise LhBenchError(f"{out} exists (use --force to replace it)", 2)
+    ablation_path(args.run, args.force)  # refuse before playing the games, not after
     threads.configure(args.threads)
     ablation = few_shot_ablation(args.run, args.updates, args.seeds, args.device)
     agents = ablation["agents"]
