@@ -86,6 +86,12 @@ def check_loggers(names: Sequence[str]) -> None:
                 raise LhBenchError("--log wandb needs the wandb package: pip install 'lh-bench[wandb]'", 2) from None
 
 
+def scalar_tag(phase: str, agent: str, metric: str) -> str:
+    """The logger key of a ``metrics.csv`` row: ``train/<metric>``, else ``<phase>/<agent>`` (``zero_shot``,
+    ``few_shot``, ``held_out``)."""
+    return f"train/{metric}" if phase == "train" else f"{phase}/{agent}"
+
+
 class TensorBoardLog:
     """Writes the events' values as TensorBoard scalars under ``DIR/tensorboard/seed<S>``, step = the global epoch:
     ``train/<metric>`` and ``zero_shot/<agent>``, ``few_shot/<agent>`` (the rows of ``metrics.csv``).
@@ -102,8 +108,7 @@ class TensorBoardLog:
         for seed, _, _, _, step, phase, agent, metric, value in metric_rows([event], self.partners, self.epochs):
             if value is None:
                 continue
-            tag = f"train/{metric}" if phase == "train" else f"{phase}/{agent}"  # held_out/<agent> too
-            self._writer(seed, step).add_scalar(tag, float(value), step)
+            self._writer(seed, step).add_scalar(scalar_tag(phase, agent, metric), float(value), step)
 
     def _writer(self, seed: Any, step: int):
         if seed not in self.writers:
@@ -137,8 +142,7 @@ class WandbLog:
         by_step: dict[tuple, dict[str, float]] = {}
         for seed, _, _, _, step, phase, agent, metric, value in metric_rows([event], self.partners, self.epochs):
             if value is not None:
-                tag = f"train/{metric}" if phase == "train" else f"{phase}/{agent}"
-                by_step.setdefault((seed, int(step)), {})[tag] = float(value)
+                by_step.setdefault((seed, int(step)), {})[scalar_tag(phase, agent, metric)] = float(value)
         for (seed, step), values in by_step.items():
             self._run(seed).log(values, step=step)
 
