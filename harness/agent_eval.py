@@ -90,6 +90,7 @@ def cp_with_code(ids: Sequence[str], games: int, seed: int, pool_matrix: Callabl
     two instances). ``agent_hashes`` of a code agent is ``source:<sha256 of its source file>``."""
     from .agent_loading import source_record
     from .pool.crossplay import CPMatrix
+    from .pool.game_code import game_code_hash
 
     ids = list(dict.fromkeys(ids))
     code = [i for i in ids if ":" in i]
@@ -112,7 +113,7 @@ def cp_with_code(ids: Sequence[str], games: int, seed: int, pool_matrix: Callabl
             sem[i, j] = sem[j, i] = s.std(ddof=1) / np.sqrt(games) if games > 1 else 0.0
     hashes = dict(base.agent_hashes or {}) if base is not None else {}
     hashes.update({c: f"source:{source_record(c)['sha256']}" for c in code})
-    return CPMatrix(ids, mean, sem, games, seed, key="", agent_hashes=hashes)
+    return CPMatrix(ids, mean, sem, games, seed, key="", agent_hashes=hashes, code=game_code_hash())
 
 
 def place_in_matrix(rows: Sequence[dict], matrix: Any, exclude: str | None = None) -> dict | None:

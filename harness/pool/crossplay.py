@@ -5,8 +5,9 @@ in the paper's CSV). Every pair plays the same G games: deal seeds and seat assi
 ``deal_plan(games, seed)``; agent i takes seat ``seat_a[g]`` in game g. Seats are randomised per game, so the
 matrix is symmetric up to noise; each unordered pair is played once and mirrored, the diagonal is self-play.
 
-Results are cached by a content hash of (pool entries of the agents, games, seed, engine version) under
-``$LH_BENCH_CACHE`` (default ``~/.cache/lh-bench``), so a rerun is instant.
+Results are cached by a content hash of (pool entries of the agents, games, seed, the source of the code that
+plays the games: :func:`~lh_bench.harness.pool.game_code.game_code_hash`) under ``$LH_BENCH_CACHE`` (default
+``~/.cache/lh-bench``), so a rerun is instant and a change of the engine or an agent's code recomputes.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from lh_bench.files import atomic_write_text
 from lh_bench.version import __version__ as ENGINE_VERSION
 
 from .cp_io import read_cp_csv
+from .game_code import game_code_hash
 from .manifest import POOL_DIR, Pool
 
 DEFAULT_CP_PATH = POOL_DIR / "data" / "default_cp.csv"
@@ -42,6 +44,7 @@ class CPMatrix:
     seed: int
     key: str = ""
     agent_hashes: dict[str, str] | None = None  # id -> Pool.content_hash([id]) of the agents that were played
+    code: str = ""  # game_code_hash() of the code that played the games ("" when unknown)
 
     def to_csv(self, path: str | Path, sem_path: str | Path | None = None) -> None:
         """Write mean (and s.e.m.) as CSV, ids in the header and first column, plus ``.json`` metadata."""
@@ -56,6 +59,7 @@ class CPMatrix:
             "key": self.key,
             "n": len(self.ids),
             "agent_hashes": self.agent_hashes or {},
+            "code": self.code,
         }
         atomic_write_text(Path(path).with_suffix(".json"), json.dumps(meta, indent=2) + "\n")
 
@@ -74,7 +78,14 @@ def deal_plan(games: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
 
 def cache_key(pool: Pool, ids: list[str], games: int, seed: int) -> str:
     blob = json.dumps(
-        {"pool": pool.content_hash(ids), "ids": ids, "games": games, "seed": seed, "engine": ENGINE_VERSION},
+        {
+            "pool": pool.content_hash(ids),
+            "ids": ids,
+            "games": games,
+            "seed": seed,
+            "engine": ENGINE_VERSION,
+            "code": game_code_hash(),
+        },
         sort_keys=True,
     )
     return hashlib.sha256(blob.encode()).hexdigest()[:24]
@@ -179,7 +190,8 @@ def compute_cp(
     the executor or its worker count.
 
     ``reuse``: an earlier matrix (e.g. the shipped one); pairs whose two agents it played with identical manifest
-    entries, on the same games and seed, are copied from it instead of replayed (they would come out the same).
+    entries, on the same games and seed and with the same game code (:func:`game_code_hash`), are copied from it
+    instead of replayed (they would come out the same). A matrix that does not record its code is not reused.
     """
     ids = list(ids or pool.ids)
     for i in ids:
@@ -190,15 +202,17 @@ def compute_cp(
     path = cache_dir() / f"{key}.npz"
     if use_cache and path.exists():
         z = np.load(path, allow_pickle=False)
-        return CPMatrix(ids, z["mean"], z["sem"], games, seed, key, {i: pool.content_hash([i]) for i in ids})
+        hashes = {i: pool.content_hash([i]) for i in ids}
+        return CPMatrix(ids, z["mean"], z["sem"], games, seed, key, hashes, game_code_hash())
     seeds, seat = deal_plan(games, seed)
+    code = game_code_hash()
     n = len(ids)
     hashes = {i: pool.content_hash([i]) for i in ids}
     mean = np.zeros((n, n))
     sem = np.zeros((n, n))
     iu, ju = np.triu_indices(n)
     pairs = np.stack([iu, ju], axis=1)
-    if reuse is not None and reuse.agent_hashes and (reuse.games, reuse.seed) == (games, seed):
+    if reuse is not None and reuse.agent_hashes and (reuse.games, reuse.seed, reuse.code) == (games, seed, code):
         same = np.array([reuse.agent_hashes.get(i) == hashes[i] for i in ids])
         old = np.array([reuse.ids.index(i) if s else -1 for i, s in zip(ids, same)])
         known = same[pairs[:, 0]] & same[pairs[:, 1]]
@@ -237,7 +251,7 @@ def compute_cp(
     else:
         executor.map(learned_block_job, ljobs, on_result=lambda k, r: store(lblocks[k], r.astype(np.float64)))
     prog.close()
-    result = CPMatrix(ids, mean, sem, games, seed, key, hashes)
+    result = CPMatrix(ids, mean, sem, games, seed, key, hashes, code)
     if use_cache:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(".tmp.npz")
@@ -265,6 +279,7 @@ def load_cp_csv(path: str | Path, sem_path: str | Path | None = None) -> CPMatri
         int(meta.get("seed", 0)),
         meta.get("key", ""),
         meta.get("agent_hashes") or None,
+        meta.get("code", ""),
     )
 
 

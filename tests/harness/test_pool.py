@@ -101,6 +101,28 @@ def test_cp_is_cached_by_content_hash(pool, tmp_path, monkeypatch):
     assert other.key != first.key and len(list((tmp_path / "cp").glob("*.npz"))) == 2
 
 
+def test_cp_cache_and_reuse_follow_the_game_code(pool, tmp_path, monkeypatch):
+    """A change of the code that plays the games (engine, agents) misses the cache and is not reused from an
+    earlier matrix; the same code reuses every pair of unchanged agents."""
+    from lh_bench.harness.pool import crossplay
+
+    monkeypatch.setenv("LH_BENCH_CACHE", str(tmp_path))
+    ids = ["piers", "van-den-bergh"]
+    first = compute_cp(pool, ids, games=10, seed=3, quiet=True)
+    assert first.code == crossplay.game_code_hash() and len(first.code) == 16
+    first.to_csv(tmp_path / "m.csv", tmp_path / "m_sem.csv")
+    kept = crossplay.load_cp_csv(tmp_path / "m.csv", tmp_path / "m_sem.csv")
+    assert kept.code == first.code
+    kept.mean[:] = -1.0  # marks every reused pair
+    same = compute_cp(pool, ids, games=10, seed=3, use_cache=False, quiet=True, reuse=kept)
+    assert (same.mean == -1.0).all()
+    monkeypatch.setattr(crossplay, "game_code_hash", lambda: "0" * 16)
+    changed = compute_cp(pool, ids, games=10, seed=3, quiet=True, reuse=kept)
+    assert changed.key != first.key and changed.code == "0" * 16
+    assert np.array_equal(changed.mean, first.mean)  # replayed, not copied from ``kept``
+    assert len(list((tmp_path / "cp").glob("*.npz"))) == 2
+
+
 def test_deal_plan_is_fixed_and_balanced():
     seeds, seat = deal_plan(1000, 0)
     seeds2, seat2 = deal_plan(1000, 0)
