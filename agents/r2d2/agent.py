@@ -427,9 +427,10 @@ def save_weights(agent: R2D2Agent, path: str | Path) -> str:
     return sha256_file(path)
 
 
-def load_r2d2_policy(path: str | Path, sha256: str | None, device: str = "cpu") -> R2D2Agent:
+def load_r2d2_policy(path: str | Path, sha256: str | None, device: str = "cpu", precision: str = "fp32") -> R2D2Agent:
     """An eval-mode :class:`R2D2Agent` from a weights file; refuses (LhBenchError) a file whose sha256 is not
-    ``sha256`` (pass None only for files you just wrote yourself)."""
+    ``sha256`` (pass None only for files you just wrote yourself). ``precision``: its network's inference
+    precision (:meth:`R2D2Net.set_inference_precision`)."""
     path = Path(path)
     if not path.is_file():
         raise LhBenchError(f"R2D2 weights {path} not found", 2)
@@ -449,4 +450,5 @@ def load_r2d2_policy(path: str | Path, sha256: str | None, device: str = "cpu") 
     agent = R2D2Agent(cfg.replace(torch_threads=0), device=device, seed=0, game=GameConfig(**d["game"]))
     agent.load_weights(d)
     agent.set_mode("eval")
+    agent.online.set_inference_precision(precision)
     return agent

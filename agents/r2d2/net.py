@@ -11,6 +11,12 @@ counted as 0). The greedy action is the argmax of the advantage over legal actio
 Shapes: D = 783 (sad) or 838 (sad_greedy), A = 21, H = hidden. Time-major: ``x`` float32[T, N, D], ``legal``
 float32[T, N, A]. The recurrent state is one tensor ``hid`` float32[S, L, N, H] with S = 2 for LSTM (h, c)
 and S = 1 for GRU; zeros are the initial state (the original uses no stored h0).
+
+Inference precision: ``set_inference_precision("bf16")`` runs the trunk and the RNN under bfloat16 autocast
+whenever autograd is off (acting, evaluation, cross-play); features and the recurrent state come back as
+float32, and the heads run in float32. Updates (autograd on) are always float32. The default, ``"fp32"``,
+computes everything in float32; bf16 is about twice as fast on CPUs with native bf16 dot products (AVX-512 BF16)
+and changes the numbers (moves differ where two actions' advantages are within bf16's rounding).
 """
 
 from __future__ import annotations
@@ -19,6 +25,9 @@ import torch
 from torch import nn
 
 from .config import R2D2Config
+
+#: inference precisions: name -> the autocast dtype of the trunk and RNN (None = float32, no autocast)
+INFERENCE_PRECISIONS = {"fp32": None, "bf16": torch.bfloat16}
 
 
 class R2D2Net(nn.Module):
@@ -48,6 +57,7 @@ class R2D2Net(nn.Module):
         self.fc_v = nn.Linear(self.hidden, 1)
         self.fc_a = nn.Linear(self.hidden, self.out_dim)
         self.pred = nn.Linear(self.hidden, self.hand_size * 3)
+        self.inference_precision = "fp32"
 
     @classmethod
     def from_config(cls, cfg: R2D2Config, in_dim: int, out_dim: int = 21, hand_size: int = 5) -> R2D2Net:
@@ -62,8 +72,22 @@ class R2D2Net(nn.Module):
         """Zero recurrent state float32[S, L, n, H]."""
         return torch.zeros(self.state_slots, self.num_rnn, n, self.hidden, device=device)
 
+    def set_inference_precision(self, precision: str) -> None:
+        """``"fp32"`` (default) or ``"bf16"``: the precision of :meth:`core` when autograd is off."""
+        if precision not in INFERENCE_PRECISIONS:
+            raise ValueError(f"precision must be one of {', '.join(INFERENCE_PRECISIONS)}, got {precision!r}")
+        self.inference_precision = precision
+
     def core(self, x: torch.Tensor, hid: torch.Tensor | None) -> tuple[torch.Tensor, torch.Tensor]:
-        """Trunk + RNN: ``x`` [T, N, D] -> (features [T, N, H], new state [S, L, N, H])."""
+        """Trunk + RNN: ``x`` [T, N, D] -> (features float32[T, N, H], new state float32[S, L, N, H])."""
+        dtype = INFERENCE_PRECISIONS[self.inference_precision]
+        if dtype is None or torch.is_grad_enabled():
+            return self._core(x, hid)
+        with torch.autocast(x.device.type, dtype=dtype):
+            o, hn = self._core(x, hid)
+        return o.float(), hn.float()
+
+    def _core(self, x: torch.Tensor, hid: torch.Tensor | None) -> tuple[torch.Tensor, torch.Tensor]:
         h = self.net(x)
         if self.rnn_type == "lstm":
             o, (hn, cn) = self.rnn(h, None if hid is None else (hid[0].contiguous(), hid[1].contiguous()))

@@ -28,6 +28,9 @@ from .cp_io import read_cp_csv
 from .game_code import game_code_hash
 from .manifest import POOL_DIR, Pool
 
+#: learned agents' inference precisions (the keys of lh_bench.agents.r2d2.net.INFERENCE_PRECISIONS)
+INFERENCE_PRECISIONS = ("fp32", "bf16")
+
 DEFAULT_CP_PATH = POOL_DIR / "data" / "default_cp.csv"
 DEFAULT_SEM_PATH = POOL_DIR / "data" / "default_cp_sem.csv"
 DEFAULT_META_PATH = POOL_DIR / "data" / "default_cp.json"
@@ -45,6 +48,7 @@ class CPMatrix:
     key: str = ""
     agent_hashes: dict[str, str] | None = None  # id -> Pool.content_hash([id]) of the agents that were played
     code: str = ""  # game_code_hash() of the code that played the games ("" when unknown)
+    precision: str = "fp32"  # the learned agents' inference precision (R2D2Net.set_inference_precision)
 
     def to_csv(self, path: str | Path, sem_path: str | Path | None = None) -> None:
         """Write mean (and s.e.m.) as CSV, ids in the header and first column, plus ``.json`` metadata."""
@@ -60,6 +64,7 @@ class CPMatrix:
             "n": len(self.ids),
             "agent_hashes": self.agent_hashes or {},
             "code": self.code,
+            "precision": self.precision,
         }
         atomic_write_text(Path(path).with_suffix(".json"), json.dumps(meta, indent=2) + "\n")
 
@@ -76,7 +81,7 @@ def deal_plan(games: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     return seeds, seat
 
 
-def cache_key(pool: Pool, ids: list[str], games: int, seed: int) -> str:
+def cache_key(pool: Pool, ids: list[str], games: int, seed: int, precision: str = "fp32") -> str:
     blob = json.dumps(
         {
             "pool": pool.content_hash(ids),
@@ -85,6 +90,7 @@ def cache_key(pool: Pool, ids: list[str], games: int, seed: int) -> str:
             "seed": seed,
             "engine": ENGINE_VERSION,
             "code": game_code_hash(),
+            "precision": precision,
         },
         sort_keys=True,
     )
@@ -113,7 +119,7 @@ def rule_block_job(job: tuple) -> np.ndarray:
 
 
 def _pair_scores_policies(
-    pool: Pool, ids: list[str], pairs: np.ndarray, seeds, seat, device, loaded: dict | None = None
+    pool: Pool, ids: list[str], pairs: np.ndarray, seeds, seat, device, loaded: dict | None = None, precision="fp32"
 ) -> np.ndarray:
     """int8[K, G] scores of pairs that involve a learned (or other non-rule) agent, played in this process;
     ``loaded`` (id -> policy) keeps each agent's policy across calls (self-play gets a second copy)."""
@@ -123,20 +129,20 @@ def _pair_scores_policies(
 
     def policy(i: str):
         if i not in loaded:
-            loaded[i] = pool.make_policy(i, device=device)
+            loaded[i] = pool.make_policy(i, device=device, precision=precision)
         return loaded[i]
 
     out = np.zeros((len(pairs), len(seeds)), dtype=np.int8)
     for k, (i, j) in enumerate(pairs):
         pa = policy(ids[i])
-        pb = pool.make_policy(ids[j], device=device) if i == j else policy(ids[j])
+        pb = pool.make_policy(ids[j], device=device, precision=precision) if i == j else policy(ids[j])
         out[k] = play_policy_games(pa, pb, seeds, seat, names=(ids[i], ids[j]))
     return out
 
 
 #: pairs sharing a learned agent that play in one engine (K * G games; 4 x 500 = 2000 rows per forward pass)
 PAIRS_PER_BLOCK = 4
-_POLICIES: dict[tuple, object] = {}  # (pool hash of the agent, device) -> policy, kept for the process
+_POLICIES: dict[tuple, object] = {}  # (pool hash of the agent, id, device, precision) -> policy, for the process
 
 
 def learned_blocks(ids: list[str], pairs: np.ndarray, is_learned: np.ndarray) -> list[np.ndarray]:
@@ -152,20 +158,21 @@ def learned_blocks(ids: list[str], pairs: np.ndarray, is_learned: np.ndarray) ->
 
 
 def learned_block_job(job: tuple) -> np.ndarray:
-    """One executor job: ``(pool, ids, pairs int[K, 2], seeds uint64[G], seat int8[G], device)`` -> int8[K, G]
+    """One executor job: ``(pool, ids, pairs int[K, 2], seeds uint64[G], seat int8[G], device, precision)`` ->
+    int8[K, G]
     scores of pairs with a learned agent, all K in one engine (:func:`lh_bench.harness.pool.learned_pairs.
     play_pairs`); the same numbers as playing each pair alone with ``play_policy_games``. Policies are loaded
     once per process."""
     from .learned_pairs import play_pairs
 
-    pool, ids, pairs, seeds, seat, device = job
+    pool, ids, pairs, seeds, seat, device, precision = job
     pairs = np.asarray(pairs, dtype=np.int64)
     used = list(dict.fromkeys(pairs.reshape(-1).tolist()))
     policies = []
     for u in used:
-        key = (pool.content_hash([ids[u]]), ids[u], str(device))
+        key = (pool.content_hash([ids[u]]), ids[u], str(device), precision)
         if key not in _POLICIES:
-            _POLICIES[key] = pool.make_policy(ids[u], device=device)
+            _POLICIES[key] = pool.make_policy(ids[u], device=device, precision=precision)
         policies.append(_POLICIES[key])
     local = {u: n for n, u in enumerate(used)}
     return play_pairs([(local[a], local[b]) for a, b in pairs], policies, [ids[u] for u in used], seeds, seat)
@@ -181,6 +188,7 @@ def compute_cp(
     device: str = "cpu",
     reuse: CPMatrix | None = None,
     executor=None,
+    precision: str = "fp32",
 ) -> CPMatrix:
     """The CP matrix of ``ids`` (all pool agents by default) over ``games`` deals from ``seed``.
 
@@ -192,18 +200,24 @@ def compute_cp(
     ``reuse``: an earlier matrix (e.g. the shipped one); pairs whose two agents it played with identical manifest
     entries, on the same games and seed and with the same game code (:func:`game_code_hash`), are copied from it
     instead of replayed (they would come out the same). A matrix that does not record its code is not reused.
+
+    ``precision``: the learned agents' inference precision, ``fp32`` (the shipped matrix's) or ``bf16`` (about
+    twice as fast for the pairs with a learned agent on CPUs with native bf16, with slightly different numbers;
+    rule-vs-rule pairs are the same either way).
     """
     ids = list(ids or pool.ids)
     for i in ids:
         pool.get(i)
     if games < 1:
         raise LhBenchError(f"games must be >= 1, got {games}")
-    key = cache_key(pool, ids, games, seed)
+    if precision not in INFERENCE_PRECISIONS:
+        raise LhBenchError(f"precision must be one of {', '.join(INFERENCE_PRECISIONS)}, got {precision!r}")
+    key = cache_key(pool, ids, games, seed, precision)
     path = cache_dir() / f"{key}.npz"
     if use_cache and path.exists():
         z = np.load(path, allow_pickle=False)
         hashes = {i: pool.content_hash([i]) for i in ids}
-        return CPMatrix(ids, z["mean"], z["sem"], games, seed, key, hashes, game_code_hash())
+        return CPMatrix(ids, z["mean"], z["sem"], games, seed, key, hashes, game_code_hash(), precision)
     seeds, seat = deal_plan(games, seed)
     code = game_code_hash()
     n = len(ids)
@@ -212,7 +226,8 @@ def compute_cp(
     sem = np.zeros((n, n))
     iu, ju = np.triu_indices(n)
     pairs = np.stack([iu, ju], axis=1)
-    if reuse is not None and reuse.agent_hashes and (reuse.games, reuse.seed, reuse.code) == (games, seed, code):
+    same_run = (reuse.games, reuse.seed, reuse.code, reuse.precision) if reuse is not None else None
+    if reuse is not None and reuse.agent_hashes and same_run == (games, seed, code, precision):
         same = np.array([reuse.agent_hashes.get(i) == hashes[i] for i in ids])
         old = np.array([reuse.ids.index(i) if s else -1 for i, s in zip(ids, same)])
         known = same[pairs[:, 0]] & same[pairs[:, 1]]
@@ -244,14 +259,14 @@ def compute_cp(
     else:
         executor.map(rule_block_job, jobs, on_result=lambda k, r: store(blocks[k], r.astype(np.float64)))
     lblocks = learned_blocks(ids, other_pairs, ~is_rule)
-    ljobs = [(pool, ids, block, seeds, seat, device) for block in lblocks]
+    ljobs = [(pool, ids, block, seeds, seat, device, precision) for block in lblocks]
     if executor is None:
         for k, job in enumerate(ljobs):
             store(lblocks[k], learned_block_job(job).astype(np.float64))
     else:
         executor.map(learned_block_job, ljobs, on_result=lambda k, r: store(lblocks[k], r.astype(np.float64)))
     prog.close()
-    result = CPMatrix(ids, mean, sem, games, seed, key, hashes, code)
+    result = CPMatrix(ids, mean, sem, games, seed, key, hashes, code, precision)
     if use_cache:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(".tmp.npz")
@@ -280,6 +295,7 @@ def load_cp_csv(path: str | Path, sem_path: str | Path | None = None) -> CPMatri
         meta.get("key", ""),
         meta.get("agent_hashes") or None,
         meta.get("code", ""),
+        meta.get("precision", "fp32"),
     )
 
 

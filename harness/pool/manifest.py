@@ -97,8 +97,9 @@ class Pool:
         blob = json.dumps({"pool": self.name, "version": self.version, "agents": entries}, sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()
 
-    def make_policy(self, agent_id: str, device: str = "cpu"):
-        """A fresh :class:`~lh_bench.harness.protocol.Policy` for the agent."""
+    def make_policy(self, agent_id: str, device: str = "cpu", precision: str = "fp32"):
+        """A fresh :class:`~lh_bench.harness.protocol.Policy` for the agent; ``precision`` (``fp32`` or ``bf16``):
+        a learned agent's inference precision (rule agents have none)."""
         a = self.get(agent_id)
         if a.kind == "rule":
             from lh_bench.agents.rule_policy import RuleBasedPolicy
@@ -107,7 +108,7 @@ class Pool:
             return RuleBasedPolicy(get_rule_agent(a.id))
         from lh_bench.agents.r2d2.agent import load_r2d2_policy
 
-        return load_r2d2_policy(POOL_DIR / a.weights, a.sha256, device=device)
+        return load_r2d2_policy(POOL_DIR / a.weights, a.sha256, device=device, precision=precision)
 
 
 def _agent_from_dict(d: dict, where: str) -> PoolAgent:

@@ -31,6 +31,11 @@ def register(sub) -> None:
     q.add_argument("--ship", action="store_true", help="write the default pool's shipped matrix (harness/pool/data/)")
     q.add_argument("--no-cache", action="store_true")
     q.add_argument("--quiet", action="store_true")
+    q.add_argument(
+        "--precision", choices=("fp32", "bf16"), default="fp32",
+        help="learned agents' inference precision: fp32 (default, the shipped matrix's) or bf16 (about 2x faster "
+        "on CPUs with native bf16, slightly different numbers)",
+    )  # fmt: skip
     from lh_bench.harness.executor import add_executor_arguments
 
     add_executor_arguments(q)  # --backend local|ray, --workers N, --address: rule pairs go out in blocks
@@ -124,12 +129,14 @@ def cmd_cp(args) -> int:
 
     if args.ship and any(":" in a for a in args.agents or []):
         raise LhBenchError("--ship writes the pool's own matrix; it takes no code agents")
+    if args.precision != "fp32" and (args.ship or any(":" in a for a in args.agents or [])):
+        raise LhBenchError("--precision bf16 is for the pool's own agents, not for --ship or code agents")
     with executor_from_args(args) as executor:
 
         def pool_matrix(ids):
             return compute_cp(
                 pool, ids, args.games, args.seed, use_cache=not args.no_cache, quiet=args.quiet, reuse=reuse,
-                executor=executor,
+                executor=executor, precision=args.precision,
             )  # fmt: skip
 
         if any(":" in a for a in args.agents or []):

@@ -74,6 +74,30 @@ def test_duel_head_and_greedy_respect_the_legal_mask(rnn):
         assert torch.equal(g, masked.argmax(-1))
 
 
+@pytest.mark.parametrize("rnn", ["lstm", "gru"])
+def test_bf16_inference_precision_is_close_and_leaves_updates_in_float32(rnn):
+    import torch
+
+    from lh_bench.agents.r2d2.net import R2D2Net
+
+    torch.manual_seed(0)
+    net = R2D2Net(783, 21, hidden=32, num_ff=1, num_rnn=1, rnn=rnn)
+    x, legal = torch.rand(4, 6, 783), torch.ones(4, 6, 21)
+    with torch.no_grad():
+        q32, o32, h32 = net(x, legal)
+    q_ref, o_ref, _ = net(x, legal)
+    with pytest.raises(ValueError, match="precision must be one of fp32, bf16"):
+        net.set_inference_precision("fp16")
+    net.set_inference_precision("bf16")
+    with torch.no_grad():
+        q16, o16, h16 = net(x, legal)
+    assert o16.dtype == h16.dtype == q16.dtype == torch.float32 and h16.shape == h32.shape
+    assert not torch.equal(o16, o32)  # bf16 really ran
+    torch.testing.assert_close(o16, o32, atol=0.05, rtol=0.05)
+    q_grad, o_grad, _ = net(x, legal)  # autograd on: float32 whatever the inference precision
+    assert torch.equal(o_grad, o_ref) and torch.equal(q_grad, q_ref)
+
+
 def test_parse_method_and_names():
     assert parse_method("sad") == {"method": "vdn", "sad": True, "other_play": False, "aux_weight": 0.0}
     assert parse_method("iql+op")["other_play"] and parse_method("iql+aux")["aux_weight"] == 0.25

@@ -32,7 +32,7 @@ def test_batched_learned_pairs_equal_pair_by_pair(pool):
     blocks = learned_blocks(ids, pairs, is_learned)
     assert sum(len(b) for b in blocks) == len(pairs)
     for block in blocks:
-        for (i, j), row in zip(block, learned_block_job((pool, ids, block, seeds, seat, "cpu"))):
+        for (i, j), row in zip(block, learned_block_job((pool, ids, block, seeds, seat, "cpu", "fp32"))):
             got[(i, j)] = row
     for k, (i, j) in enumerate(pairs):
         assert np.array_equal(got[(i, j)], ref[k]), (ids[i], ids[j])

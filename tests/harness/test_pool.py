@@ -123,6 +123,23 @@ def test_cp_cache_and_reuse_follow_the_game_code(pool, tmp_path, monkeypatch):
     assert len(list((tmp_path / "cp").glob("*.npz"))) == 2
 
 
+def test_cp_precision_is_part_of_the_key_and_the_metadata(pool, tmp_path, monkeypatch, capsys):
+    from lh_bench.harness.pool import crossplay
+
+    monkeypatch.setenv("LH_BENCH_CACHE", str(tmp_path))
+    ids = ["r2d2-iql-t1-s1", "piers"]
+    fp32 = compute_cp(pool, ids, games=8, seed=1, quiet=True)
+    bf16 = compute_cp(pool, ids, games=8, seed=1, quiet=True, precision="bf16")
+    assert (fp32.precision, bf16.precision) == ("fp32", "bf16") and fp32.key != bf16.key
+    assert bf16.mean[1, 1] == fp32.mean[1, 1]  # rule self-play has no network
+    bf16.to_csv(tmp_path / "b.csv")
+    assert crossplay.load_cp_csv(tmp_path / "b.csv").precision == "bf16"
+    with pytest.raises(LhBenchError, match="precision must be one of fp32, bf16"):
+        compute_cp(pool, ids, games=8, seed=1, quiet=True, precision="fp16")
+    assert main(["pool", "cp", "--ship", "--precision", "bf16"]) == 2
+    assert "--precision bf16 is for the pool's own agents, not for --ship" in capsys.readouterr().err
+
+
 def test_deal_plan_is_fixed_and_balanced():
     seeds, seat = deal_plan(1000, 0)
     seeds2, seat2 = deal_plan(1000, 0)
