@@ -10,6 +10,13 @@ forgetting ``F`` against the running maximum of the earlier tasks (the paper's c
 others, multi-task (``MTL*``) last within each; best values in bold (highest A_T, lowest F_T) when there are
 two rows or more.
 
+**Adaptation per task** (``--tables adapt``): one row per group, the adaptation of each task t
+(``(a_t,t - a_0,t) / (SP_t - a_0,t)``: the share of the gap between the learner's score with partner t before
+any training and that partner's self-play that task t closed; results.json's ``adaptation.per_task``) and
+their mean, then the score with partner t at the end of task t in points, mean ± half CI over seeds. Its notes
+give, per task, the partners' scores with the untrained learner and their self-play (the mean over the groups'
+seeds) when every group ran the same task.
+
 **Table 2** (comparison with MARL methods): for each group, the learner before continual training and after
 it (one before-row for consecutive groups whose initial learner scored the same on the same seeds, as the
 R2D2 baselines do from one seeded initial network), in points (0..25) like the paper: SP (score with a copy
@@ -28,7 +35,7 @@ from dataclasses import dataclass, field
 
 from lh_bench.harness import metrics
 
-from .grouping import EMPTY, NO_OPTIMIZER, RunGroup, Stat, final_stat, limitations
+from .grouping import EMPTY, NO_OPTIMIZER, RunGroup, Stat, final_stat, limitations, stat_of
 
 UP, DOWN = "up", "down"
 
@@ -123,6 +130,16 @@ def _seeds_text(g: RunGroup) -> str:
     return out
 
 
+def _method_cells(g: RunGroup) -> dict[str, Cell]:
+    """The label cells of a method row: task, method, optimizer, seeds."""
+    return {
+        "task": Text(g.task_label),
+        "method": Text(g.method),
+        "optimizer": Text("" if g.optimizer == NO_OPTIMIZER else g.optimizer),
+        "seeds": Text(_seeds_text(g)),
+    }
+
+
 def _mark_best(rows: list[Row], key: str, lower_better: bool) -> None:
     cand = [(r, r.cells[key]) for r in rows if isinstance(r.cells.get(key), Num) and r.cells[key].stat.mean is not None]
     if len(cand) < 2:
@@ -158,12 +175,7 @@ def table1(
     rows: list[Row] = []
     prev = None
     for g in groups:
-        cells: dict[str, Cell] = {
-            "task": Text(g.task_label),
-            "method": Text(g.method),
-            "optimizer": Text("" if g.optimizer == NO_OPTIMIZER else g.optimizer),
-            "seeds": Text(_seeds_text(g)),
-        }
+        cells = _method_cells(g)
         for mode in ("zero_shot", "few_shot"):
             cells[f"{mode}.A_T"] = Num(final_stat(g, f"{mode}.{a_metric}"), digits)
             cells[f"{mode}.F_T"] = Num(final_stat(g, f"{mode}.{forgetting}"), digits)
@@ -188,6 +200,58 @@ def table1(
         "(the learner's self-play after / before); mean ± half the 95% bootstrap CI over seeds."
     )
     return Table("table1", "Table 1: LLL benchmark", caption, cols, rows)
+
+
+# ------------------------------------------------------------------------------------------ adaptation per task
+def _adaptation_stat(g: RunGroup, key: str, t: int) -> Stat:
+    """Across-seed Stat of ``adaptation[key][t]`` (EMPTY where a seed has no such task)."""
+    vals = []
+    for s in g.seeds:
+        row = (s.get("adaptation") or {}).get(key) or []
+        if t >= len(row):
+            return EMPTY
+        vals.append(row[t])
+    return stat_of(vals)
+
+
+def adaptation_table(groups: Sequence[RunGroup], digits: int = 2) -> Table:
+    """Adaptation per task and the end-of-task scores (see the module docstring) of ``groups``."""
+    groups = order_groups(groups)
+    n_tasks = max((len(s.get("adaptation", {}).get("per_task") or []) for g in groups for s in g.seeds), default=0)
+    cols = [Column("task", "Task")] if _many_tasks(groups) else []
+    cols += [Column("method", "Method"), Column("optimizer", "Optimizer"), Column("seeds", "Seeds")]
+    cols += [Column(f"adapt.{t}", str(t + 1), "Adapt.", UP, numeric=True) for t in range(n_tasks)]
+    cols.append(Column("adapt.mean", "mean", "Adapt.", UP, numeric=True))
+    cols += [Column(f"end.{t}", str(t + 1), "End (pts)", UP, numeric=True) for t in range(n_tasks)]
+    rows: list[Row] = []
+    prev = None
+    for g in groups:
+        cells = _method_cells(g)
+        for t in range(n_tasks):
+            cells[f"adapt.{t}"] = Num(_adaptation_stat(g, "per_task", t), digits)
+            cells[f"end.{t}"] = Num(_adaptation_stat(g, "end_of_task", t), digits)
+        cells["adapt.mean"] = Num(final_stat(g, "adaptation.mean"), digits)
+        meta = {"task": g.task, "budget": g.budget, "method": g.method, "optimizer": g.optimizer, "seeds": g.n}
+        rows.append(Row(cells, meta, rule_above=_section(prev, g)))
+        prev = g
+    notes = []
+    if groups and len({(g.task, g.task_version) for g in groups}) == 1:
+        seeds = [s for g in groups for s in g.seeds]
+        for key, what in (
+            ("before", "The untrained learner's score with partner t"),
+            ("partner_sp", "Partner t's self-play"),
+        ):
+            rows_of = [(s.get("adaptation") or {}).get(key) or [] for s in seeds]
+            if n_tasks and all(len(r) >= n_tasks for r in rows_of):
+                per_task = [stat_of([r[t] for r in rows_of]).mean for t in range(n_tasks)]
+                notes.append(f"{what}: " + ", ".join(f"{v:.2f}" for v in per_task) + " points.")
+    tasks = ", ".join(sorted({g.task_label for g in groups}))
+    caption = (
+        f"Adaptation on {tasks}: for each task t, the share of the gap between the learner's score with partner t "
+        "before any training and that partner's self-play that task t closed, their mean, and the score with "
+        "partner t at the end of task t (points, 0..25); mean ± half the 95% bootstrap CI over seeds."
+    )
+    return Table("adaptation", "Adaptation per task", caption, cols, rows, notes)
 
 
 # ------------------------------------------------------------------------------------------ Table 2

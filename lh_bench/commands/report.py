@@ -31,7 +31,10 @@ def register(subparsers) -> None:
                    help="output format (default: from the --out suffix, else md)")  # fmt: skip
     p.add_argument("--out", metavar="FILE", default=None, help="write the tables here (default stdout)")
     p.add_argument("--figures", metavar="DIR", default=None, help="also write the figures (PNG and PDF) into DIR")
-    p.add_argument("--tables", default="1,2", help="which tables, comma-separated (default 1,2; '' for none)")
+    p.add_argument(
+        "--tables", default="1,2",
+        help="which tables, comma-separated: 1, 2, adapt (adaptation per task) (default 1,2; '' for none)",
+    )  # fmt: skip
     p.add_argument("--digits", type=int, default=2, help="decimals in the tables (default 2)")
     p.add_argument("--a-metric", choices=("A", "current"), default="A",
                    help="A_T of Table 1: final average score over all partners (A, default) or the score with "
@@ -57,14 +60,17 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def _tables(spec: str) -> list[int]:
+TABLES = ("1", "2", "adapt")
+
+
+def _tables(spec: str) -> list[str]:
     out = []
     for part in (s.strip() for s in spec.split(",")):
         if not part:
             continue
-        if part not in ("1", "2"):
-            raise LhBenchError(f"--tables: expected 1 and/or 2, got {part!r}", 2)
-        out.append(int(part))
+        if part not in TABLES:
+            raise LhBenchError(f"--tables: expected some of {', '.join(TABLES)}, got {part!r}", 2)
+        out.append(part)
     return out
 
 
@@ -72,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
     from lh_bench.reports.grouping import group_runs
     from lh_bench.reports.results_io import load_sources
     from lh_bench.reports.table_formats import render
-    from lh_bench.reports.tables import table1, table2
+    from lh_bench.reports.tables import adaptation_table, table1, table2
 
     if not 0 <= args.digits <= 8:
         raise LhBenchError(f"--digits must be in 0..8, got {args.digits}", 2)
@@ -96,9 +102,11 @@ def run(args: argparse.Namespace) -> int:
         raise LhBenchError("no complete seed in the runs given; nothing to report", 2)
     groups = [g for g in groups if g.n]
     tables = []
-    if 1 in which:
+    if "1" in which:
         tables.append(table1(groups, digits=args.digits, a_metric=args.a_metric, forgetting=args.forgetting))
-    if 2 in which:
+    if "adapt" in which:
+        tables.append(adaptation_table(groups, digits=args.digits))
+    if "2" in which:
         tables.append(table2(groups, digits=args.digits))
     if args.findings:
         from lh_bench.reports.findings import findings_table

@@ -28,7 +28,7 @@ from lh_bench.reports.compare import check_metric, compare_groups, render_compar
 from lh_bench.reports.grouping import group_runs, limitations, method_of, stat_of
 from lh_bench.reports.results_io import LoadedRun
 from lh_bench.reports.table_formats import escape_html, escape_latex, escape_markdown, render
-from lh_bench.reports.tables import table1, table2
+from lh_bench.reports.tables import adaptation_table, table1, table2
 from lh_bench.reports.tolerance import Tolerance
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -146,6 +146,34 @@ def test_table1_orders_adam_sgd_then_multitask_and_marks_sections():
     assert [cells(t1, i)["optimizer"] for i in range(3)] == ["Adam", "SGD", ""]
     assert [r.rule_above for r in t1.rows] == [False, True, True]
     assert cells(t1, 2)["zero_shot.A_T"] == "0.900"  # one seed: no interval
+
+
+def test_adaptation_table_per_task_and_end_of_task_scores(capsys):
+    def with_adaptation(run, per_seed):
+        for s in run.results["per_seed"]:
+            per_task, end = per_seed[s["seed"]]
+            s["adaptation"] = {"per_task": per_task, "end_of_task": end, "before": [9.0, 4.0],
+                               "partner_sp": [20.0, 21.0]}  # fmt: skip
+            s["final"]["adaptation.mean"] = sum(per_task) / len(per_task)
+        return run
+
+    runs = [
+        with_adaptation(synthetic("m:ER", {1: final(), 2: final()}), {1: ([0.2, 0.4], [11.2, 10.8]),
+                                                                      2: ([0.4, 0.6], [13.4, 14.0])}),
+        with_adaptation(synthetic("m:Naive", {1: final()}), {1: ([0.5, 0.1], [14.5, 5.7])}),
+    ]  # fmt: skip
+    t = adaptation_table(group_runs(runs), digits=2)
+    assert [c.key for c in t.columns][3:] == ["adapt.0", "adapt.1", "adapt.mean", "end.0", "end.1"]
+    er, naive = cells(t, 0), cells(t, 1)
+    assert er["method"] == "ER" and er["adapt.0"].startswith("0.30 ± ") and er["adapt.mean"].startswith("0.40 ± ")
+    assert er["end.1"].startswith("12.40 ± ")
+    assert (naive["adapt.0"], naive["adapt.1"], naive["adapt.mean"], naive["end.1"]) == ("0.50", "0.10", "0.30", "5.70")
+    assert t.notes == [
+        "The untrained learner's score with partner t: 9.00, 4.00 points.",
+        "Partner t's self-play: 20.00, 21.00 points.",
+    ]
+    assert main(["report", "/nowhere.json", "--tables", "3"]) == 2
+    assert "--tables: expected some of 1, 2, adapt, got '3'" in capsys.readouterr().err
 
 
 def test_table2_before_after_in_points_with_change_and_limitations():
