@@ -253,15 +253,21 @@ def final_metrics(results: dict) -> dict[str, float | None]:
 def run_cell(cell: Cell) -> dict:
     """The executor job of one cell: run (or resume, or skip) it; returns ``{key, status, seconds, metrics}``.
 
-    ``status``: ``cached`` (finished before), ``done``, or ``failed`` (``error`` holds the one-line message; the
-    run directory stays resumable).
+    ``status``: ``cached`` (finished before), ``done``, ``busy`` (another process holds the cell's run lock,
+    e.g. a second sweep over the same ``--out``: left to it; ``error`` names the process), or ``failed``
+    (``error`` holds the one-line message; the run directory stays resumable).
     """
+    from .run_lock import UNKNOWN_PID, RunBusy
+
     t0 = time.perf_counter()
     done = cell_results(cell.dir)
     if done is not None:
         return {"key": cell.key, "status": "cached", "seconds": 0.0, "metrics": final_metrics(done)}
     try:
         results = _run(cell)
+    except RunBusy as exc:
+        who = f"PID {exc.pid}" if exc.pid != UNKNOWN_PID else "a process that has not written its PID yet"
+        return {"key": cell.key, "status": "busy", "error": f"running in another process ({who})", "seconds": 0.0}
     except Exception as exc:  # one cell's failure must not take the sweep down
         msg = " ".join(str(exc).split()) or type(exc).__name__
         return {"key": cell.key, "status": "failed", "error": f"{type(exc).__name__}: {msg}", "seconds": 0.0}

@@ -1,8 +1,9 @@
 """``lh-bench sweep SWEEP.yaml``: a grid of continual-training runs (tasks x agents x seeds x budgets).
 
 Every cell runs in ``OUT/cells/<content hash>/`` through the executor seam (``--backend local|ray``); finished
-cells are skipped and unfinished ones resumed, so rerunning a sweep continues it. Exit 0 when every cell finished,
-1 when some failed (their one-line errors are in the table), 2 on bad input.
+cells are skipped and unfinished ones resumed, so rerunning a sweep continues it; a cell that another process is
+running (``busy``) is left to it. Exit 0 when no cell failed, 1 when some failed (their one-line errors are in the
+table), 2 on bad input.
 """
 
 from __future__ import annotations
@@ -74,7 +75,11 @@ def run(args) -> int:
             executor.close()
     print(tabulate(sw.summary_rows(cells, outcomes), headers=sw.SUMMARY_HEADERS, floatfmt=".3f"))
     failed = [o for o in outcomes if o["status"] == "failed"]
-    print(f"{len(cells) - len(failed)}/{len(cells)} cells complete in {out}")
+    busy = [o for o in outcomes if o["status"] == "busy"]
+    complete = sum(o["status"] in ("cached", "done") for o in outcomes)
+    print(f"{complete}/{len(cells)} cells complete in {out}")
+    if busy:
+        print(f"{len(busy)} cell(s) running in another process, not run here; rerun the sweep after they end")
     if failed:
         raise LhBenchError(f"{len(failed)} cell(s) failed; rerun the sweep to resume them", 1)
     return 0

@@ -228,6 +228,25 @@ def test_sweep_cli_prints_the_table_and_resumes_a_half_made_cell(inline_sweep, t
     assert _results(cells_f) == _results(cells)
 
 
+def test_a_cell_running_in_another_sweep_process_is_busy_not_failed(tmp_path, monkeypatch, capsys):
+    """Two sweep processes over one --out: a cell whose run lock the other holds is left to it."""
+    from lh_bench.cli import main
+    from lh_bench.harness.run_lock import RunLock
+
+    path = write_sweep(tmp_path)
+    cell = sw.expand(sw.load_sweep(path), tmp_path / "out")[0]
+    Path(cell.dir).mkdir(parents=True)
+    monkeypatch.setattr(sw, "expand", lambda sweep, out: [cell])  # the CLI sees only the busy cell
+    with RunLock(cell.dir, wait=0.0):  # as the other process's run holds it
+        outcome = sw.run_cell(cell)
+        assert outcome["status"] == "busy"
+        assert outcome["error"].startswith(f"running in another process (PID {os.getpid()}")
+        assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "1", "--quiet"]) == 0
+    assert not (Path(cell.dir) / "results.json").exists()  # nothing written for the busy cell
+    out = capsys.readouterr().out
+    assert "0/1 cells complete" in out and "1 cell(s) running in another process, not run here" in out
+
+
 # ------------------------------------------------------------------------------------------ Ray
 @pytest.fixture(scope="module")
 def ray_executor(tmp_path_factory):
