@@ -69,8 +69,11 @@ class CPMatrix:
         atomic_write_text(Path(path).with_suffix(".json"), json.dumps(meta, indent=2) + "\n")
 
     def sub(self, ids: list[str]) -> CPMatrix:
+        """The matrix of ``ids`` only (same games, seed, code and precision; no cache key)."""
         idx = [self.ids.index(i) for i in ids]
-        return CPMatrix(list(ids), self.mean[np.ix_(idx, idx)], self.sem[np.ix_(idx, idx)], self.games, self.seed)
+        hashes = {i: self.agent_hashes[i] for i in ids if i in self.agent_hashes} if self.agent_hashes else None
+        mean, sem = self.mean[np.ix_(idx, idx)], self.sem[np.ix_(idx, idx)]
+        return CPMatrix(list(ids), mean, sem, self.games, self.seed, "", hashes, self.code, self.precision)
 
 
 def deal_plan(games: int, seed: int) -> tuple[np.ndarray, np.ndarray]:

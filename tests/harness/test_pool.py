@@ -134,6 +134,8 @@ def test_cp_precision_is_part_of_the_key_and_the_metadata(pool, tmp_path, monkey
     assert bf16.mean[1, 1] == fp32.mean[1, 1]  # rule self-play has no network
     bf16.to_csv(tmp_path / "b.csv")
     assert crossplay.load_cp_csv(tmp_path / "b.csv").precision == "bf16"
+    part = bf16.sub(["piers"])
+    assert (part.precision, part.code, part.mean[0, 0]) == ("bf16", bf16.code, bf16.mean[1, 1])
     with pytest.raises(LhBenchError, match="precision must be one of fp32, bf16"):
         compute_cp(pool, ids, games=8, seed=1, quiet=True, precision="fp16")
     assert main(["pool", "cp", "--ship", "--precision", "bf16"]) == 2
