@@ -27,3 +27,4 @@ class NoopSettings:
     curve_every: int = 500
     curve_games: int = 200
     seed: int = 1
+    precision: str = "fp32"  # the learner's training and acting precision (R2D2Net); its measurements stay fp32

@@ -87,6 +87,9 @@ def run_noop(
     )  # fmt: skip
     partner = frozen_copy(weights, sha256)
     agent.set_lr(s.lr)
+    for net in (agent.online, agent.target):  # updates and the learner's own moves in training
+        net.set_training_precision(s.precision)
+        net.set_inference_precision(s.precision)
     actor = PairActor(agent, partner, s.games, (s.seed << 8) + NOOP_SEED0, regime=s.regime,
                       partner_explore=s.partner_explore)  # fmt: skip
     agent.ensure_replay(1)
@@ -108,6 +111,8 @@ def run_noop(
                 f"{curve[-1]['td_recent']:.4f} ({curve[-1]['s']:.0f}s)")  # fmt: skip
     train_s = time.perf_counter() - t1
     upd.close()
+    for net in (agent.online, agent.target):  # measured as every learner is evaluated
+        net.set_inference_precision("fp32")
     after = measure(agent, partner, s.eval_games, s.td_games) if s.updates > 0 else dict(before)
     n = max(1, min(200, len(steps_pu) // 2))
     sp_change = after["sp"] - before["sp"]

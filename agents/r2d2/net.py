@@ -12,11 +12,12 @@ Shapes: D = 783 (sad) or 838 (sad_greedy), A = 21, H = hidden. Time-major: ``x``
 float32[T, N, A]. The recurrent state is one tensor ``hid`` float32[S, L, N, H] with S = 2 for LSTM (h, c)
 and S = 1 for GRU; zeros are the initial state (the original uses no stored h0).
 
-Inference precision: ``set_inference_precision("bf16")`` runs the trunk and the RNN under bfloat16 autocast
-whenever autograd is off (acting, evaluation, cross-play); features and the recurrent state come back as
-float32, and the heads run in float32. Updates (autograd on) are always float32. The default, ``"fp32"``,
-computes everything in float32; bf16 is about twice as fast on CPUs with native bf16 dot products (AVX-512 BF16)
-and changes the numbers (moves differ where two actions' advantages are within bf16's rounding).
+Precision: ``set_inference_precision("bf16")`` runs the trunk and the RNN under bfloat16 autocast whenever
+autograd is off (acting, evaluation, cross-play), ``set_training_precision("bf16")`` whenever it is on
+(updates); features and the recurrent state come back as float32, and the heads and losses run in float32. The
+default, ``"fp32"`` for both, computes everything in float32, as every run does. bf16 is about twice as fast on
+CPUs with native bf16 dot products (AVX-512 BF16) and changes the numbers (moves differ where two actions'
+advantages are within bf16's rounding; gradients are rounded).
 """
 
 from __future__ import annotations
@@ -26,8 +27,8 @@ from torch import nn
 
 from .config import R2D2Config
 
-#: inference precisions: name -> the autocast dtype of the trunk and RNN (None = float32, no autocast)
-INFERENCE_PRECISIONS = {"fp32": None, "bf16": torch.bfloat16}
+#: precisions: name -> the autocast dtype of the trunk and RNN (None = float32, no autocast)
+PRECISIONS = {"fp32": None, "bf16": torch.bfloat16}
 
 
 class R2D2Net(nn.Module):
@@ -58,6 +59,7 @@ class R2D2Net(nn.Module):
         self.fc_a = nn.Linear(self.hidden, self.out_dim)
         self.pred = nn.Linear(self.hidden, self.hand_size * 3)
         self.inference_precision = "fp32"
+        self.training_precision = "fp32"
 
     @classmethod
     def from_config(cls, cfg: R2D2Config, in_dim: int, out_dim: int = 21, hand_size: int = 5) -> R2D2Net:
@@ -74,14 +76,17 @@ class R2D2Net(nn.Module):
 
     def set_inference_precision(self, precision: str) -> None:
         """``"fp32"`` (default) or ``"bf16"``: the precision of :meth:`core` when autograd is off."""
-        if precision not in INFERENCE_PRECISIONS:
-            raise ValueError(f"precision must be one of {', '.join(INFERENCE_PRECISIONS)}, got {precision!r}")
-        self.inference_precision = precision
+        self.inference_precision = _checked(precision)
+
+    def set_training_precision(self, precision: str) -> None:
+        """``"fp32"`` (default) or ``"bf16"``: the precision of :meth:`core` when autograd is on."""
+        self.training_precision = _checked(precision)
 
     def core(self, x: torch.Tensor, hid: torch.Tensor | None) -> tuple[torch.Tensor, torch.Tensor]:
         """Trunk + RNN: ``x`` [T, N, D] -> (features float32[T, N, H], new state float32[S, L, N, H])."""
-        dtype = INFERENCE_PRECISIONS[self.inference_precision]
-        if dtype is None or torch.is_grad_enabled():
+        precision = self.training_precision if torch.is_grad_enabled() else self.inference_precision
+        dtype = PRECISIONS[precision]
+        if dtype is None:
             return self._core(x, hid)
         with torch.autocast(x.device.type, dtype=dtype):
             o, hn = self._core(x, hid)
@@ -121,6 +126,12 @@ class R2D2Net(nn.Module):
     def aux_logits(self, o: torch.Tensor) -> torch.Tensor:
         """Own-hand trinary logits [..., hand_size, 3] from features [..., H]."""
         return self.pred(o).view(*o.shape[:-1], self.hand_size, 3)
+
+
+def _checked(precision: str) -> str:
+    if precision not in PRECISIONS:
+        raise ValueError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
+    return precision
 
 
 def greedy_from_q(q: torch.Tensor, legal: torch.Tensor) -> torch.Tensor:

@@ -28,7 +28,7 @@ from .cp_io import read_cp_csv
 from .game_code import game_code_hash
 from .manifest import POOL_DIR, Pool
 
-#: learned agents' inference precisions (the keys of lh_bench.agents.r2d2.net.INFERENCE_PRECISIONS)
+#: learned agents' inference precisions (the keys of lh_bench.agents.r2d2.net.PRECISIONS)
 INFERENCE_PRECISIONS = ("fp32", "bf16")
 
 DEFAULT_CP_PATH = POOL_DIR / "data" / "default_cp.csv"

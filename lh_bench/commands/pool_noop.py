@@ -43,6 +43,11 @@ def register_noop(pool_subparsers) -> None:
     p.add_argument("--curve-every", type=int, default=d.curve_every, help="self-play curve every N updates (0: none)")
     p.add_argument("--curve-games", type=int, default=d.curve_games)
     p.add_argument("--seed", type=int, default=d.seed)
+    p.add_argument(
+        "--precision", choices=("fp32", "bf16"), default=d.precision,
+        help="the learner's precision in training (updates and its own moves; default fp32, as every run); "
+        "bf16: a feasibility check for a bf16 tier; before and after are measured in fp32",
+    )  # fmt: skip
     p.add_argument("--out", help="append one JSON line per run to this file")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=run_noop_command)
@@ -76,7 +81,7 @@ def run_noop_command(args) -> int:
         updates=args.updates, batch=args.batch, target_sync=args.target_sync, replay=args.replay,
         burn_in=args.burn_in, games=args.games, act_steps=args.act_steps, partner_explore=args.partner_explore,
         eval_games=args.eval_games, td_games=args.td_games, curve_every=args.curve_every,
-        curve_games=args.curve_games, seed=args.seed,
+        curve_games=args.curve_games, seed=args.seed, precision=args.precision,
     )  # fmt: skip
     before = measure_before(weights, sha, NoopSettings(**base))
     print(

@@ -75,7 +75,7 @@ def test_duel_head_and_greedy_respect_the_legal_mask(rnn):
 
 
 @pytest.mark.parametrize("rnn", ["lstm", "gru"])
-def test_bf16_inference_precision_is_close_and_leaves_updates_in_float32(rnn):
+def test_bf16_precision_is_close_and_each_mode_is_set_apart(rnn):
     import torch
 
     from lh_bench.agents.r2d2.net import R2D2Net
@@ -96,6 +96,12 @@ def test_bf16_inference_precision_is_close_and_leaves_updates_in_float32(rnn):
     torch.testing.assert_close(o16, o32, atol=0.05, rtol=0.05)
     q_grad, o_grad, _ = net(x, legal)  # autograd on: float32 whatever the inference precision
     assert torch.equal(o_grad, o_ref) and torch.equal(q_grad, q_ref)
+    net.set_training_precision("bf16")
+    q_b, o_b, _ = net(x, legal)
+    assert q_b.dtype == torch.float32 and not torch.equal(o_b, o_ref)
+    torch.testing.assert_close(o_b, o_ref, atol=0.05, rtol=0.05)
+    q_b.sum().backward()
+    assert all(p.grad is not None and p.grad.dtype == torch.float32 for p in net.rnn.parameters())
 
 
 def test_parse_method_and_names():
