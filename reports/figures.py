@@ -130,10 +130,21 @@ def plot_online(groups: Sequence[RunGroup], out_dir: Path, stem: str, smooth_win
         fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 8), frameon=False)
     g0 = groups[0] if groups else None
     if g0 is not None:
-        seeds = ", ".join(f"{g.label}: {g.n}" for g in groups)
-        fig.suptitle(f"{g0.task} ({g0.budget}): zero-shot (top) and few-shot (bottom); seeds {seeds}", fontsize=11)
+        fig.suptitle(
+            f"{g0.task} ({g0.budget}): zero-shot (top) and few-shot (bottom); {seeds_text(groups)}", fontsize=11
+        )
     fig.tight_layout(rect=(0, 0.06, 1, 0.95))
     return _save(fig, out_dir, stem)
+
+
+def seeds_text(groups: Sequence[RunGroup]) -> str:
+    """``"2 seeds each"``, or the most common count with the groups that differ: ``"1 seed each, Naive Adam 2"``."""
+    from collections import Counter
+
+    common, _ = Counter(g.n for g in groups).most_common(1)[0]
+    text = f"{common} seed{'s' if common != 1 else ''} each"
+    others = [f"{g.label} {g.n}" for g in groups if g.n != common]
+    return ", ".join([text, *others])
 
 
 # ------------------------------------------------------------------------------------------ GIS

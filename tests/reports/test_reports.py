@@ -176,6 +176,15 @@ def test_adaptation_table_per_task_and_end_of_task_scores(capsys):
     assert "--tables: expected some of 1, 2, adapt, got '3'" in capsys.readouterr().err
 
 
+def test_figure_titles_name_only_the_groups_with_another_seed_count():
+    from lh_bench.reports.figures import seeds_text
+
+    groups = group_runs([synthetic("m:ER", {1: final(), 2: final()}), synthetic("m:Naive", {1: final()}),
+                         synthetic("m:EWC", {1: final(), 2: final()})])  # fmt: skip
+    assert seeds_text(groups) == "2 seeds each, Naive 1"
+    assert seeds_text(groups[1:2]) == "1 seed each"
+
+
 def test_table2_before_after_in_points_with_change_and_limitations():
     runs = [
         synthetic(
