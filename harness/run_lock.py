@@ -30,9 +30,9 @@ class RunBusy(LhBenchError):
 
     def __init__(self, directory: Path, pid: int):
         self.pid = pid
-        who = f"PID {pid}" if pid != UNKNOWN_PID else "a process that has not written its PID yet"
+        self.holder = f"PID {pid}" if pid != UNKNOWN_PID else "a process that has not written its PID yet"
         super().__init__(
-            f"{directory} is in use by another lh-bench process ({who}, holding {directory / LOCK_NAME}); "
+            f"{directory} is in use by another lh-bench process ({self.holder}, holding {directory / LOCK_NAME}); "
             "wait for it to end or choose another --out",
             BAD_INPUT,
         )

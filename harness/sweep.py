@@ -257,7 +257,7 @@ def run_cell(cell: Cell) -> dict:
     e.g. a second sweep over the same ``--out``: left to it; ``error`` names the process), or ``failed``
     (``error`` holds the one-line message; the run directory stays resumable).
     """
-    from .run_lock import UNKNOWN_PID, RunBusy
+    from .run_lock import RunBusy
 
     t0 = time.perf_counter()
     done = cell_results(cell.dir)
@@ -266,8 +266,8 @@ def run_cell(cell: Cell) -> dict:
     try:
         results = _run(cell)
     except RunBusy as exc:
-        who = f"PID {exc.pid}" if exc.pid != UNKNOWN_PID else "a process that has not written its PID yet"
-        return {"key": cell.key, "status": "busy", "error": f"running in another process ({who})", "seconds": 0.0}
+        busy = f"running in another process ({exc.holder})"
+        return {"key": cell.key, "status": "busy", "error": busy, "seconds": 0.0}
     except Exception as exc:  # one cell's failure must not take the sweep down
         msg = " ".join(str(exc).split()) or type(exc).__name__
         return {"key": cell.key, "status": "failed", "error": f"{type(exc).__name__}: {msg}", "seconds": 0.0}

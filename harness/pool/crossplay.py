@@ -28,8 +28,8 @@ from .cp_io import read_cp_csv
 from .game_code import game_code_hash
 from .manifest import POOL_DIR, Pool
 
-#: learned agents' inference precisions (the keys of lh_bench.agents.r2d2.net.PRECISIONS)
-INFERENCE_PRECISIONS = ("fp32", "bf16")
+#: learned agents' inference precisions (the keys of lh_bench.agents.r2d2.net.PRECISIONS, which imports torch)
+PRECISION_NAMES = ("fp32", "bf16")
 
 DEFAULT_CP_PATH = POOL_DIR / "data" / "default_cp.csv"
 DEFAULT_SEM_PATH = POOL_DIR / "data" / "default_cp_sem.csv"
@@ -162,8 +162,7 @@ def learned_blocks(ids: list[str], pairs: np.ndarray, is_learned: np.ndarray) ->
 
 def learned_block_job(job: tuple) -> np.ndarray:
     """One executor job: ``(pool, ids, pairs int[K, 2], seeds uint64[G], seat int8[G], device, precision)`` ->
-    int8[K, G]
-    scores of pairs with a learned agent, all K in one engine (:func:`lh_bench.harness.pool.learned_pairs.
+    int8[K, G] scores of pairs with a learned agent, all K in one engine (:func:`lh_bench.harness.pool.learned_pairs.
     play_pairs`); the same numbers as playing each pair alone with ``play_policy_games``. Policies are loaded
     once per process."""
     from .learned_pairs import play_pairs
@@ -213,18 +212,17 @@ def compute_cp(
         pool.get(i)
     if games < 1:
         raise LhBenchError(f"games must be >= 1, got {games}")
-    if precision not in INFERENCE_PRECISIONS:
-        raise LhBenchError(f"precision must be one of {', '.join(INFERENCE_PRECISIONS)}, got {precision!r}")
+    if precision not in PRECISION_NAMES:
+        raise LhBenchError(f"precision must be one of {', '.join(PRECISION_NAMES)}, got {precision!r}")
     key = cache_key(pool, ids, games, seed, precision)
     path = cache_dir() / f"{key}.npz"
+    code = game_code_hash()
+    hashes = {i: pool.content_hash([i]) for i in ids}
     if use_cache and path.exists():
         z = np.load(path, allow_pickle=False)
-        hashes = {i: pool.content_hash([i]) for i in ids}
-        return CPMatrix(ids, z["mean"], z["sem"], games, seed, key, hashes, game_code_hash(), precision)
+        return CPMatrix(ids, z["mean"], z["sem"], games, seed, key, hashes, code, precision)
     seeds, seat = deal_plan(games, seed)
-    code = game_code_hash()
     n = len(ids)
-    hashes = {i: pool.content_hash([i]) for i in ids}
     mean = np.zeros((n, n))
     sem = np.zeros((n, n))
     iu, ju = np.triu_indices(n)

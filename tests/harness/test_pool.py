@@ -138,6 +138,9 @@ def test_cp_precision_is_part_of_the_key_and_the_metadata(pool, tmp_path, monkey
     assert (part.precision, part.code, part.mean[0, 0]) == ("bf16", bf16.code, bf16.mean[1, 1])
     with pytest.raises(LhBenchError, match="precision must be one of fp32, bf16"):
         compute_cp(pool, ids, games=8, seed=1, quiet=True, precision="fp16")
+    from lh_bench.agents.r2d2.net import PRECISIONS
+
+    assert crossplay.PRECISION_NAMES == tuple(PRECISIONS)  # the torch-free names are the network's
     assert main(["pool", "cp", "--ship", "--precision", "bf16"]) == 2
     assert "--precision bf16 is for the pool's own agents, not for --ship" in capsys.readouterr().err
 
