@@ -1,5 +1,6 @@
 """The run directory's lock: one process at a time, the holder named, released by kill -9, and the race of two
-simultaneous starts (20 trials: exactly one runs each time); SIGTERM and readers' view of a killed run."""
+simultaneous starts (exactly one wins each time: 40 trials of the lock itself, 3 through the CLI); SIGTERM and
+readers' view of a killed run."""
 
 from __future__ import annotations
 
@@ -103,10 +104,43 @@ def test_sigterm_ends_a_run_with_143_and_marks_it_interrupted(tmp_path):
     assert not list(out.rglob("*.tmp-*")) and lock_holder(out) is None
 
 
+def _racer(path):
+    """A python process that, once it reads a line on stdin, tries ``path``'s lock (retrying for 0.2 s) and prints
+    ``won`` (then holds it until killed) or ``busy PID``."""
+    code = (
+        "import sys, time; from lh_bench.harness.run_lock import RunLock, RunBusy; "
+        "print('ready', flush=True); sys.stdin.readline()\n"
+        f"try:\n    RunLock({str(path)!r}, wait=0.2).acquire()\n"
+        "except RunBusy as exc:\n    print('busy', exc.pid, flush=True); sys.exit(2)\n"
+        "print('won', flush=True); time.sleep(3600)"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "ready"
+    return proc
+
+
+def test_two_simultaneous_lock_attempts_exactly_one_wins_40_trials(tmp_path):
+    for trial in range(40):
+        out = tmp_path / f"race{trial}"
+        procs = [_racer(out), _racer(out)]
+        for p in procs:  # released together: both are past their imports, so the attempts overlap
+            p.stdin.write("go\n")
+            p.stdin.flush()
+        lines = {p: p.stdout.readline().split() for p in procs}
+        winners = [p for p in procs if lines[p] == ["won"]]
+        assert len(winners) == 1, f"trial {trial}: {list(lines.values())}"
+        loser = next(p for p in procs if p is not winners[0])
+        assert lines[loser] == ["busy", str(winners[0].pid)] and loser.wait(timeout=60) == 2, f"trial {trial}"
+        assert lock_holder(out) == winners[0].pid
+        kill9(winners[0])
+        assert lock_holder(out) is None
+
+
 @pytest.mark.slow
-def test_two_simultaneous_starts_exactly_one_runs_20_trials(tmp_path):
+def test_two_simultaneous_runs_exactly_one_runs_3_trials(tmp_path):
+    """The same race through the CLI: the loser stops with one line before writing anything, the winner runs."""
     task = write_task(tmp_path / "task.yaml", smoke=LONG)
-    for trial in range(20):
+    for trial in range(3):
         out = tmp_path / f"race{trial}"
         argv = ("run", str(task), "--agent", LEARNER, *RUN, "--out", str(out))
         procs = [start_cli(*argv), start_cli(*argv)]
