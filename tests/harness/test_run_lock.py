@@ -40,14 +40,32 @@ def _training(out):
         return False
 
 
+def _racer(path):
+    """A python process that, once it reads a line on stdin, tries ``path``'s lock (retrying for 0.2 s) and prints
+    ``won`` (then holds it until killed) or ``busy PID``."""
+    code = (
+        "import sys, time; from lh_bench.harness.run_lock import RunLock, RunBusy; "
+        "print('ready', flush=True); sys.stdin.readline()\n"
+        f"try:\n    RunLock({str(path)!r}, wait=0.2).acquire()\n"
+        "except RunBusy as exc:\n    print('busy', exc.pid, flush=True); sys.exit(2)\n"
+        "print('won', flush=True); time.sleep(3600)"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "ready"
+    return proc
+
+
+def _release(proc) -> list[str]:
+    """Let a :func:`_racer` try its lock; its answer (``["won"]`` or ``["busy", PID]``)."""
+    proc.stdin.write("go\n")
+    proc.stdin.flush()
+    return proc.stdout.readline().split()
+
+
 def _holder_process(path):
     """A python process that holds ``path``'s lock until killed; returns it once it holds it."""
-    code = (
-        "import sys, time; from lh_bench.harness.run_lock import RunLock; "
-        f"RunLock({str(path)!r}).acquire(); print('locked', flush=True); time.sleep(3600)"
-    )
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
-    assert proc.stdout.readline().strip() == "locked"
+    proc = _racer(path)
+    assert _release(proc) == ["won"]
     return proc
 
 
@@ -102,21 +120,6 @@ def test_sigterm_ends_a_run_with_143_and_marks_it_interrupted(tmp_path):
     assert results["status"] == "interrupted" and results["error"] == {"message": "terminated (SIGTERM)",
                                                                        "exit_code": 143}  # fmt: skip
     assert not list(out.rglob("*.tmp-*")) and lock_holder(out) is None
-
-
-def _racer(path):
-    """A python process that, once it reads a line on stdin, tries ``path``'s lock (retrying for 0.2 s) and prints
-    ``won`` (then holds it until killed) or ``busy PID``."""
-    code = (
-        "import sys, time; from lh_bench.harness.run_lock import RunLock, RunBusy; "
-        "print('ready', flush=True); sys.stdin.readline()\n"
-        f"try:\n    RunLock({str(path)!r}, wait=0.2).acquire()\n"
-        "except RunBusy as exc:\n    print('busy', exc.pid, flush=True); sys.exit(2)\n"
-        "print('won', flush=True); time.sleep(3600)"
-    )
-    proc = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
-    assert proc.stdout.readline().strip() == "ready"
-    return proc
 
 
 def test_two_simultaneous_lock_attempts_exactly_one_wins_40_trials(tmp_path):
