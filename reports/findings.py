@@ -64,6 +64,11 @@ class _Runs:
         return {int(s["seed"]): float(fn(s)) for s in self.by[key].seeds}
 
 
+def _methods(n: int, kind: str = "") -> str:
+    """'1 Adam method', '5 Adam methods': the count of methods a statistic averages over."""
+    return f"{n} {kind + ' ' if kind else ''}method{'' if n == 1 else 's'}"
+
+
 def _final(name: str) -> Callable[[dict], float]:
     return lambda s: s["final"][name]
 
@@ -162,7 +167,7 @@ def findings(groups: Sequence[RunGroup]) -> list[Finding]:
     seq = adam + sgd
     if seq:
         v = _paired([runs.values(k, _final("zero_shot.A")) for k in seq], lambda x: float(x.mean()))
-        out.append(Finding(claim, paper, f"mean A_T of {len(seq)} methods", *_in_range(v, 0.38, 0.55)))
+        out.append(Finding(claim, paper, f"mean A_T of {_methods(len(seq))}", *_in_range(v, 0.38, 0.55)))
     else:
         out.append(_untested(claim, paper, "mean A_T", "no sequential runs"))
 
@@ -198,7 +203,7 @@ def findings(groups: Sequence[RunGroup]) -> list[Finding]:
             [runs.values(k, lambda s: s["final"]["few_shot.A"] - s["final"]["zero_shot.A"]) for k in adam],
             lambda x: float(x.mean()),
         )
-        out.append(Finding(claim, paper, f"few - zero-shot A_T, mean of {len(adam)} Adam methods", *_direction(v)))
+        out.append(Finding(claim, paper, f"few - zero-shot A_T, mean of {_methods(len(adam), 'Adam')}", *_direction(v)))
     else:
         out.append(_untested(claim, paper, "few - zero-shot A_T", "no Adam runs"))
 
@@ -208,7 +213,7 @@ def findings(groups: Sequence[RunGroup]) -> list[Finding]:
         ("SGD forgets less than Adam", "F_T lower with SGD for all 5 methods", "zero_shot.F", "F_T"),
         ("Adam adapts more than SGD", "Adam's current score rises faster (Figure 3)", "adaptation.mean", "adaptation"),
     ):
-        statistic = f"{what} Adam - SGD, mean of {len(pairs)} methods"
+        statistic = f"{what} Adam - SGD, mean of {_methods(len(pairs))}"
         if pairs:
             out.append(Finding(claim, paper, statistic, *_direction(_adam_minus_sgd(runs, pairs, key))))
         else:
@@ -262,7 +267,7 @@ def findings(groups: Sequence[RunGroup]) -> list[Finding]:
             [runs.values(k, lambda s: s["few_shot_ablation"][50] - s["few_shot_ablation"][10]) for k in have],
             lambda x: float(x.mean()),
         )
-        out.append(Finding(claim, paper, f"few-shot A_T, 50 - 10 updates, mean of {len(have)} Adam methods",
+        out.append(Finding(claim, paper, f"few-shot A_T, 50 - 10 updates, mean of {_methods(len(have), 'Adam')}",
                            *_direction(v)))  # fmt: skip
     else:
         out.append(

@@ -49,6 +49,14 @@ def test_direction_verdicts_follow_the_ci():
     assert two["ER forgets least among the Adam methods"].verdict == fd.FEW_SEEDS
 
 
+def test_statistics_count_their_methods_in_words():
+    one = by_claim([group("Naive", "Adam", [seed(s) for s in range(3)])])
+    assert one["LLL methods reach a zero-shot A_T of 0.38-0.55"].statistic == "mean A_T of 1 method"
+    assert one["few-shot A_T exceeds zero-shot A_T (Adam)"].statistic.endswith("mean of 1 Adam method")
+    two = by_claim([group(m, "Adam", [seed(s) for s in range(3)]) for m in ("Naive", "ER")])
+    assert two["few-shot A_T exceeds zero-shot A_T (Adam)"].statistic.endswith("mean of 2 Adam methods")
+
+
 def test_methods_are_paired_on_the_seeds_they_share():
     er = [seed(s, **{"zero_shot.F": 0.0}) for s in (1, 2, 3, 4)]
     naive = [seed(s, **{"zero_shot.F": 0.2}) for s in (3, 4, 5, 6)]
