@@ -130,7 +130,8 @@ def _best_finding(
     if not (runs.has(target) and rivals):
         return _untested(claim, paper, statistic, f"needs {' '.join(target)} and a rival")
     v = _best_by(runs, target, rivals, key, lower=lower)
-    return Finding(claim, paper, f"{statistic} ({len(rivals)} rivals)", *_direction(v))
+    count = f"{len(rivals)} rival" + ("s" if len(rivals) != 1 else "")
+    return Finding(claim, paper, f"{statistic} ({count})", *_direction(v))
 
 
 def _adam_minus_sgd(runs: _Runs, pairs: Sequence[str], key: str) -> np.ndarray:

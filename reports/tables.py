@@ -263,6 +263,18 @@ def _before_label(learner: str | None, labels: Sequence[str]) -> str:
 CP_KEYS = (("sp", "SP"), ("intra_cp", "Intra-CP"), ("inter_cp", "Inter-CP"))
 
 
+def _initial_learner(g: RunGroup, scale: float) -> tuple[tuple, str | None, dict, dict]:
+    """(identity of the group's initial learner, its pool id or None, before- and after-stats in points)."""
+    learner = g.learner if g.initial_loaded else None  # a pool id only when its weights were loaded
+    before = {k: final_stat(g, f"learner_cp.before.{k}").scaled(scale) for k, _ in CP_KEYS}
+    after = {k: final_stat(g, f"learner_cp.after.{k}").scaled(scale) for k, _ in CP_KEYS}
+    if learner is None:  # the learner's own start: the task learner's family says nothing about it
+        before["intra_cp"] = after["intra_cp"] = EMPTY
+    ident = (g.task, g.task_version, g.budget, learner, tuple(g.seed_ids), limitations(g, "before"),
+             tuple((k, before[k].values) for k, _ in CP_KEYS))  # fmt: skip
+    return ident, learner, before, after
+
+
 def table2(groups: Sequence[RunGroup], digits: int = 2) -> Table:
     """Table 2 (see the module docstring) of ``groups``: two rows each (before / after), in points."""
     groups = order_groups(groups)
@@ -272,15 +284,16 @@ def table2(groups: Sequence[RunGroup], digits: int = 2) -> Table:
     cols.append(Column("limitations", "Limitations"))
     rows: list[Row] = []
     scale = metrics.MAX_SCORE
+    starts = [_initial_learner(g, scale) for g in groups]
+    # methods that start from the same learner (same seeds, same scores) sit together under one before-row, in
+    # the order of each start's first method
+    first = {}
+    for j, (ident, *_) in enumerate(starts):
+        first.setdefault(ident, j)
+    order = sorted(range(len(groups)), key=lambda j: (first[starts[j][0]], j))
     shared: tuple | None = None  # identity of the last before-row, and the labels it stands for
-    for i, g in enumerate(groups):
-        learner = g.learner if g.initial_loaded else None  # a pool id only when its weights were loaded
-        before = {k: final_stat(g, f"learner_cp.before.{k}").scaled(scale) for k, _ in CP_KEYS}
-        after = {k: final_stat(g, f"learner_cp.after.{k}").scaled(scale) for k, _ in CP_KEYS}
-        if learner is None:  # the learner's own start: the task learner's family says nothing about it
-            before["intra_cp"] = after["intra_cp"] = EMPTY
-        ident = (g.task, g.task_version, g.budget, learner, tuple(g.seed_ids), limitations(g, "before"),
-                 tuple((k, before[k].values) for k, _ in CP_KEYS))  # fmt: skip
+    for i, j in enumerate(order):
+        g, (ident, learner, before, after) = groups[j], starts[j]
         entries = [("after", f"{learner} + {g.label}" if learner else f"{g.label} (after)", after)]
         if shared is not None and shared[0] == ident:
             # the same initial learner (same seeds, same scores) as the row above: one before-row for both

@@ -212,6 +212,15 @@ def test_table2_before_after_in_points_with_change_and_limitations():
         "base-agent + EWC",
     ]
     assert cells(two, 2)["sp"] == "22.50 ± 0.00 (↑ 2.50)"
+    # a method on other seeds between them (ERFIFO sorts between ER and EWC) does not split their before-row
+    apart = runs + [synthetic("m:ERFIFO", {1: final()}), synthetic("m:EWC", {1: final(), 2: final()})]
+    assert [cells(table2(group_runs(apart)), i)["method"] for i in range(5)] == [
+        "base-agent (before; ER, EWC)",
+        "base-agent + ER",
+        "base-agent + EWC",
+        "base-agent (before; ERFIFO)",
+        "base-agent + ERFIFO",
+    ]
     other = table2(group_runs(runs + [synthetic("m:EWC", {1: final(sp_b=0.1), 2: final(sp_b=0.1)})]))
     assert len(other.rows) == 4 and cells(other, 3)["sp"] == "15.00 ± 0.00 (↑ 12.50)"
     own = table2(group_runs([synthetic("u.py:MyLearner", {1: final(intra_b=0.4, intra_a=0.5)}, manifest={})]))
