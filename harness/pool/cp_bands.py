@@ -9,7 +9,9 @@ mapping id -> group (family or method).
   the last band closed at 25) and the shares of the two ranges the benchmark's targets name, 5-15 and 15-25;
 - :func:`group_means`: mean pair CP within groups and between groups, and their ratio;
 - :func:`learner_view`: the CP of one agent (the learner) with every other agent: counts per band, the share and
-  the groups of the agents at CP 3-12 (where a continual task draws its partners) and at 5-15.
+  the groups of the agents at CP 3-12 (where a continual task draws its partners) and at 5-15;
+- :func:`convention_clusters`: the finest partition of some agents (e.g. the learned ones) such that agents of
+  different clusters score at most a share (60%) of their self-play together.
 """
 
 from __future__ import annotations
@@ -158,3 +160,40 @@ def learner_view(M, ids: Sequence[str], learner: str, groups) -> LearnerView:
         per_group_3_12=dict(sorted(per_group.items())),
         share_5_15=float(_in_band(v, *MID_BAND).mean()) if others.size else float("nan"),
     )
+
+
+#: Two agents whose pair CP exceeds this share of their mean self-play share a convention cluster.
+CLUSTER_SHARE = 0.6
+
+
+def convention_clusters(M, ids: Sequence[str], members: Sequence[str], share: float = CLUSTER_SHARE) -> list[list[str]]:
+    """The convention clusters of ``members`` (ids of ``ids``; ``M`` float[N, N] with self-play on its diagonal).
+
+    Two members are linked when their symmetrised CP exceeds ``share`` x the mean of their two self-play scores;
+    the clusters are the connected components of that graph, so members of different clusters score at most
+    ``share`` of their self-play together (and it is the finest partition with that property). Each cluster is
+    sorted; clusters are ordered by their first member's position in ``members``.
+    """
+    S = symmetrised(M)
+    ids = list(ids)
+    missing = [m for m in members if m not in ids]
+    if missing:
+        raise ValueError(f"not in the matrix: {', '.join(missing)}")
+    idx = [ids.index(m) for m in members]
+    parent = list(range(len(idx)))
+
+    def root(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for a in range(len(idx)):
+        for b in range(a + 1, len(idx)):
+            i, j = idx[a], idx[b]
+            if S[i, j] > share * (S[i, i] + S[j, j]) / 2.0:
+                parent[root(b)] = root(a)
+    clusters: dict[int, list[str]] = {}
+    for a, m in enumerate(members):
+        clusters.setdefault(root(a), []).append(m)
+    return [sorted(c) for c in clusters.values()]

@@ -238,22 +238,33 @@ def cmd_stats(args) -> int:
     return 0
 
 
-def _band_report(M, ids, groups, learner) -> dict:
+def _band_report(M, ids, groups, learner, learned=None) -> dict:
     from lh_bench.harness.pool import cp_bands
 
     view = cp_bands.learner_view(M, ids, learner, groups) if learner else None
-    return {
+    out = {
         "histogram": cp_bands.band_histogram(M).to_dict(),
         "groups": cp_bands.group_means(M, groups, ids).to_dict(),
         "learner": view.to_dict() if view else None,
     }
+    if learned is not None:
+        out["learned_clusters"] = cp_bands.convention_clusters(M, ids, [a for a in learned if a in ids])
+    return out
+
+
+def _learned_ids(ids) -> list[str] | None:
+    """The pool's learned agents among ``ids`` (None when the matrix holds none: e.g. the paper's)."""
+    pool = _pool()
+    known = set(pool.ids)
+    learned = [a for a in ids if a in known and pool.get(a).kind == "learned"]
+    return learned or None
 
 
 def _print_bands(args, m, groups) -> int:
     from tabulate import tabulate
 
     from lh_bench.harness.pool import cp_io
-    from lh_bench.harness.pool.cp_bands import BANDS
+    from lh_bench.harness.pool.cp_bands import BANDS, CLUSTER_SHARE
 
     learner = args.learner
     if learner is None and not args.paper and not args.cp:
@@ -262,7 +273,7 @@ def _print_bands(args, m, groups) -> int:
         learner = cp_io.agents_with_role(cp_io.read_agent_table(cp_io.PAPER_AGENTS), "learner")[0]
     if learner is not None and learner not in m.ids:
         raise LhBenchError(f"--learner {learner!r} is not in the matrix", 2)
-    reports = {"this": _band_report(m.mean, m.ids, groups, learner)}
+    reports = {"this": _band_report(m.mean, m.ids, groups, learner, None if args.paper else _learned_ids(m.ids))}
     if args.vs_paper:
         pm, pids = cp_io.read_cp_csv(cp_io.PAPER_CP)
         table = cp_io.read_agent_table(cp_io.PAPER_AGENTS)
@@ -302,6 +313,12 @@ def _print_bands(args, m, groups) -> int:
             ["learner's pool at CP 3-12"] + each(lambda v: f"{pct(v['share_3_12'])} from {v['groups_3_12']} groups")
         )
         rows.append(["learner's pool at CP 5-15"] + each(lambda v: pct(v["share_5_15"])))
+    cl = {k: r.get("learned_clusters") for k, r in reports.items()}
+    if any(cl.values()):
+        share = f"{100 * CLUSTER_SHARE:g}%"
+        rows.append([f"learned convention clusters (CP > {share} of SP links two)"] + [
+            f"{len(c)}: " + " | ".join(", ".join(x) for x in c) if c else "-" for c in cl.values()
+        ])  # fmt: skip
     headers = [""] + ["this matrix" if k == "this" else "the paper's" for k in names]
     print(tabulate(rows, headers=headers))
     return 0

@@ -43,6 +43,22 @@ def test_learner_view_by_hand():
         cp_bands.learner_view(M, ids, "zz", groups)
 
 
+def test_convention_clusters_by_hand():
+    # self-play 20 each; a-b 13 (> 0.6 x 20 = 12: linked), b-c 12 (not linked: at most 60%), c-d 15, a-d 3
+    M = np.full((4, 4), 0.0)
+    np.fill_diagonal(M, 20.0)
+    for (i, j), v in {(0, 1): 13.0, (1, 2): 12.0, (2, 3): 15.0, (0, 3): 3.0}.items():
+        M[i, j] = M[j, i] = v
+    ids = ["a", "b", "c", "d"]
+    assert cp_bands.convention_clusters(M, ids, ids) == [["a", "b"], ["c", "d"]]
+    assert cp_bands.convention_clusters(M, ids, ["d", "a"]) == [["d"], ["a"]]
+    M[1, 2] = 16.0  # asymmetric: the symmetrised 14 links b and c, so all four are one cluster
+    assert cp_bands.convention_clusters(M, ids, ids) == [["a", "b", "c", "d"]]
+    assert cp_bands.convention_clusters(M, ids, ids, share=0.9) == [["a"], ["b"], ["c"], ["d"]]
+    with pytest.raises(ValueError, match="not in the matrix: zz"):
+        cp_bands.convention_clusters(M, ids, ["a", "zz"])
+
+
 def test_band_edges():
     assert cp_bands.band_shares([0.0, 2.0, 25.0, 24.99], [(0, 2), (2, 5), (20, 25)]).tolist() == [0.25, 0.25, 0.5]
 
@@ -67,6 +83,13 @@ def test_pool_stats_bands_json(capsys):
     assert set(out) == {"this", "paper"}
     assert out["paper"]["learner"]["learner"] == "iql_2p_210"
     assert len(out["this"]["histogram"]["shares"]) == len(cp_bands.BANDS)
+    from lh_bench.harness.pool.manifest import load_pool
+
+    pool = load_pool()
+    learned = sorted(a for a in pool.ids if pool.get(a).kind == "learned")
+    clusters = out["this"]["learned_clusters"]  # each learned agent of the pool in exactly one cluster
+    assert sorted(a for c in clusters for a in c) == learned and len(clusters) >= 2
+    assert "learned_clusters" not in out["paper"]
 
 
 def test_shipped_matrix_is_a_graded_spectrum():
