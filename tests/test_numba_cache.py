@@ -22,7 +22,10 @@ def test_a_change_of_any_source_file_changes_the_cache_directory(tmp_path, monke
 
 
 def test_numba_uses_the_directory_unless_the_user_chose_one(tmp_path):
-    code = "import lh_bench, numba.core.config as c; from lh_bench import numba_cache as n; print(c.CACHE_DIR); print(n.cache_dir())"
+    code = (
+        "import lh_bench, numba.core.config as c; from lh_bench import numba_cache as n; "
+        "print(c.CACHE_DIR); print(n.cache_dir())"
+    )
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     used, expected = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                                     check=True).stdout.split()  # fmt: skip

@@ -28,7 +28,9 @@ def register_bench_train(bench_subparsers) -> None:
     p.add_argument("--updates", type=int, default=20, help="timed updates (default 20)")
     p.add_argument("--batch", type=int, default=32, help="sequences per update (default 32)")
     p.add_argument("--device", default="auto", help="auto | cpu | cuda")
-    p.add_argument("--hidden", type=int, default=0, help="hidden size instead of the Type's (128: the lite tier's fresh learner)")
+    p.add_argument(
+        "--hidden", type=int, default=0, help="hidden size instead of the Type's (128: the lite tier's fresh learner)"
+    )
     p.add_argument(
         "--threads",
         type=int,

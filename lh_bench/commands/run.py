@@ -31,7 +31,9 @@ def register(subparsers) -> None:
     )
     p.add_argument("task", metavar="TASK", help="task spec file, or a shipped task's name (lh-bench tasks list)")
     p.add_argument("--agent", required=True, metavar="MODULE:CLASS", help="the learner (MODULE:CLASS or FILE.py:CLASS)")
-    p.add_argument("--budget", default="smoke", choices=("smoke", "small", "lite", "paper"), help="compute preset (smoke)")
+    p.add_argument(
+        "--budget", default="smoke", choices=("smoke", "small", "lite", "paper"), help="compute preset (smoke)"
+    )
     seeds = p.add_mutually_exclusive_group()
     seeds.add_argument("--seed", type=int, default=None, help="run this training seed only (default: budget's runs)")
     seeds.add_argument(

@@ -105,7 +105,8 @@ MALFORMED = [
     (
         "count larger than available",
         GOOD.replace("[iggi, outer, flawed]", "{derive: {difficulty: hard, count: 9, cp: cp.csv}}"),
-        "partners.derive.count: 9 partners requested but only 3 candidates have CP 3-12 with the learner after exclusions",
+        "partners.derive.count: 9 partners requested but only 3 candidates have CP 3-12 with the learner"
+        " after exclusions",
     ),
     (
         "unknown difficulty",
