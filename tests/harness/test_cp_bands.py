@@ -107,3 +107,17 @@ def test_shipped_matrix_is_a_graded_spectrum():
     assert cp_bands.group_means(m.mean, groups, m.ids).ratio >= 0.5
     view = cp_bands.learner_view(m.mean, m.ids, pool.default_learner, groups)
     assert view.share_3_12 >= 0.40 and view.groups_3_12 >= 4, view
+
+
+def test_shipped_learned_agents_hold_three_convention_clusters():
+    """At least 8 learned agents, each with self-play >= 15 (its manifest figure, deals 1..1000), in at least 3
+    clusters whose agents score at most 60% of their self-play with the other clusters' (shipped matrix)."""
+    from lh_bench.harness.pool.crossplay import load_default_cp
+    from lh_bench.harness.pool.manifest import load_pool
+
+    pool, m = load_pool(), load_default_cp()
+    learned = [a for a in pool.ids if pool.get(a).kind == "learned"]
+    assert len(learned) >= 8
+    assert all(float(pool.get(a).extra["self_play_greedy"]) >= 15.0 for a in learned)
+    clusters = cp_bands.convention_clusters(m.mean, m.ids, learned)
+    assert len(clusters) >= 3, clusters

@@ -166,3 +166,161 @@ agents:
   notes: 'trained on branch learner-recipe (old layout, code 96078f3 + uncommitted edits) on 1 core of the loaded 2-core machine;
     wall time to update 2000 from its log; self-play on deals 1..2000: 18.266; no-op task (docs/pool.md, Value learners):
     lr 6.25e-5 -1.49 FAIL (seed 1) and -0.82 PASS (seed 2), lr 1e-4 -0.55 PASS (seed 1); not reproduced in the new layout'
+- id: r2d2-iql-rankold-value-t1-s1
+  kind: learned
+  family: iql
+  method: IQL
+  architecture: Type-1 (LSTM, 1 FF, 1 RNN, 256)
+  encoding: sad
+  description: 'R2D2 IQL Type-1 (LSTM, 1 FF, 1 RNN, 256): behaviour clone of rank-old-03 (6000 updates) + 2000 anchored and
+    1500 plain self-play RL updates (value recipe); stage 1 of r2d2-iql-rankold-t1-s2'
+  weights: value_weights/r2d2-iql-rankold-value-t1-s1.pt
+  sha256: bd4ad62b58891c1bda821deaf34321cb2e9315e1182e5dffca5c7a28c2167cf8
+  self_play_greedy: 12.547
+  self_play_sem: 0.2808
+  self_play_deals: seeds 1..1000, bomb 0, greedy
+  type: 1
+  seed: 1
+  init: bc:rank-old-03
+  budget: cpu_value
+  config:
+    method: iql
+    sad: false
+    other_play: false
+    aux_weight: 0.0
+    type: 1
+    rnn: lstm
+    num_ff: 1
+    num_rnn: 1
+    hidden: 256
+    gamma: 0.999
+    multi_step: 3
+    seq_len: 80
+    truncation_penalty: true
+    replay_capacity: 4096
+    burn_in: 512
+    priority_exponent: 0.9
+    priority_weight: 0.6
+    eta: 0.9
+    batch_size: 32
+    vdn_halves: true
+    lr: 0.00025
+    adam_eps: 1.5e-05
+    grad_clip: 5.0
+    target_sync: 100
+    num_games: 128
+    act_base_eps: 0.1
+    act_eps_alpha: 7.0
+    num_eps: 80
+    act_steps_per_round: 8
+    updates_per_round: 1
+    total_updates: 3500
+    eval_every: 500
+    eval_games: 1000
+    bc_updates: 6000
+    bc_games: 4096
+    bc_num_games: 256
+    bc_act_steps: 8
+    bc_loss: ce
+    bc_margin: 0.8
+    bc_margin_weight: 1.0
+    bc_td_weight: 0.25
+    bc_lr: 0.002
+    bc_lr_final: 0.0002
+    bc_batch_size: 64
+    recipe: value
+    rl_anchor_weight: 1.0
+    rl_anchor_final: 1.0
+    rl_anchor_updates: 2000
+    rl_lr_final: 6.25e-05
+    torch_threads: 1
+  git_commit: 562e1cd4153660ff90de9bc6e87a0e1e40fb9131
+  env_steps: 3602432
+  teacher_steps: 12592244
+  updates: 3500
+  bc_updates: 6000
+  wall_time_s: 3870.4
+  torch_threads: 1
+  own_td_per_step: 0.4613
+  own_td_games: 1000
+  command: lh-bench pool train --method iql --type 1 --seed 1 --budget cpu_value --init bc:rank-old-03 --out runs/third --id
+    r2d2-iql-rankold-value-t1-s1 --set total_updates=3500 --save-evals
+- id: r2d2-iql-rankold-t1-s1
+  kind: learned
+  family: iql
+  method: IQL
+  architecture: Type-1 (LSTM, 1 FF, 1 RNN, 256)
+  encoding: sad
+  description: 'R2D2 IQL Type-1 (LSTM, 1 FF, 1 RNN, 256): r2d2-iql-rankold-value-t1-s1 + 3000 plain self-play RL updates;
+    stage 2 of r2d2-iql-rankold-t1-s2'
+  weights: value_weights/r2d2-iql-rankold-t1-s1.pt
+  sha256: 43565999c09bcf3698d770865e4bc74b3ab012b9fc1a1eb8f054d686a94c3b54
+  self_play_greedy: 14.435
+  self_play_sem: 0.2552
+  self_play_deals: seeds 1..1000, bomb 0, greedy
+  type: 1
+  seed: 1
+  init: r2d2:r2d2-iql-rankold-value-t1-s1
+  budget: cpu_value
+  config:
+    method: iql
+    sad: false
+    other_play: false
+    aux_weight: 0.0
+    type: 1
+    rnn: lstm
+    num_ff: 1
+    num_rnn: 1
+    hidden: 256
+    gamma: 0.999
+    multi_step: 3
+    seq_len: 80
+    truncation_penalty: true
+    replay_capacity: 4096
+    burn_in: 512
+    priority_exponent: 0.9
+    priority_weight: 0.6
+    eta: 0.9
+    batch_size: 32
+    vdn_halves: true
+    lr: 0.00025
+    adam_eps: 1.5e-05
+    grad_clip: 5.0
+    target_sync: 100
+    num_games: 128
+    act_base_eps: 0.1
+    act_eps_alpha: 7.0
+    num_eps: 80
+    act_steps_per_round: 8
+    updates_per_round: 1
+    total_updates: 3000
+    eval_every: 500
+    eval_games: 1000
+    bc_updates: 6000
+    bc_games: 4096
+    bc_num_games: 256
+    bc_act_steps: 8
+    bc_loss: ce
+    bc_margin: 0.8
+    bc_margin_weight: 1.0
+    bc_td_weight: 0.25
+    bc_lr: 0.002
+    bc_lr_final: 0.0002
+    bc_batch_size: 64
+    recipe: value
+    rl_anchor_weight: 1.0
+    rl_anchor_final: 1.0
+    rl_anchor_updates: 0
+    rl_lr_final: 6.25e-05
+    torch_threads: 1
+  git_commit: 69ffe5103f88af73f3781247a3b151583ca9f2ac
+  env_steps: 3090432
+  teacher_steps: 0
+  updates: 3000
+  bc_updates: 0
+  wall_time_s: 614.7
+  torch_threads: 1
+  own_td_per_step: 0.3442
+  own_td_games: 1000
+  command: lh-bench pool train --method iql --type 1 --seed 1 --budget cpu_value --init r2d2:r2d2-iql-rankold-value-t1-s1
+    --out runs/third --id r2d2-iql-rankold-t1-s1 --set rl_anchor_updates=0 --set total_updates=3000 --save-evals
