@@ -290,7 +290,7 @@ def table2(groups: Sequence[RunGroup], digits: int = 2) -> Table:
     first = {}
     for j, (ident, *_) in enumerate(starts):
         first.setdefault(ident, j)
-    order = sorted(range(len(groups)), key=lambda j: (first[starts[j][0]], j))
+    order = sorted(range(len(groups)), key=lambda j: first[starts[j][0]])  # stable: method order kept within
     shared: tuple | None = None  # identity of the last before-row, and the labels it stands for
     for i, j in enumerate(order):
         g, (ident, learner, before, after) = groups[j], starts[j]

@@ -248,7 +248,7 @@ def _band_report(M, ids, groups, learner, learned=None) -> dict:
         "learner": view.to_dict() if view else None,
     }
     if learned is not None:
-        out["learned_clusters"] = cp_bands.convention_clusters(M, ids, [a for a in learned if a in ids])
+        out["learned_clusters"] = cp_bands.convention_clusters(M, ids, learned)
     return out
 
 
