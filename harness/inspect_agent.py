@@ -19,6 +19,11 @@ rank hints (to the other player).
   after colour / rank hints;
 - ``newest_touched_share``: of those plays where the hint touched 2+ cards, the share that played the newest
   touched card (1.0 for a "play the newest touched card" convention, 0.0 for "the oldest");
+  ``newest_touched_share_by_colour`` / ``_by_rank``: the same share by the hint's colour (R Y G W B) / rank
+  (1..5), None where fewer than ``MIN_READING_PLAYS`` such plays were seen (their counts in
+  ``plays_after_multi_touch_by_colour`` / ``_by_rank``); ``colour_reading_spread``: max - min of the colour
+  shares (0 for a convention that reads every colour the same way, as other-play trains for; 1 for one
+  that plays the newest card on one colour's hint and the oldest on another's);
 - ``discard_slots`` / ``play_slots``: histograms (fractions) of the slot the agent discarded / played;
 - ``mean_score``, ``sem``, ``perfect_rate``, ``bomb_rate`` (games lost on lives), ``mean_moves`` per game.
 """
@@ -60,6 +65,9 @@ class _Stats:
         self.touched_plays = np.zeros(2, dtype=np.int64)  # ... where it played a just-touched card
         self.multi_touched_plays = 0
         self.newest_plays = 0
+        # the same two counts by the hint's colour (R..B) then rank (1..5): int64[NUM_COLORS + 5]
+        self.multi_by_hint = np.zeros(NUM_COLORS + 5, dtype=np.int64)
+        self.newest_by_hint = np.zeros(NUM_COLORS + 5, dtype=np.int64)
         self.discard_slots = np.zeros(h, dtype=np.int64)
         self.play_slots = np.zeros(h, dtype=np.int64)
 
@@ -101,8 +109,12 @@ class _Stats:
                 self.touched_plays[rank_hint] += 1
                 touched = [i for i in range(h) if (reveal >> i) & 1]
                 if len(touched) >= 2:
+                    newest = int(slot == max(touched))
                     self.multi_touched_plays += 1
-                    self.newest_plays += int(slot == max(touched))
+                    self.newest_plays += newest
+                    k = int(s.la_rank[g[j]]) + NUM_COLORS if rank_hint else int(s.la_color[g[j]])
+                    self.multi_by_hint[k] += 1
+                    self.newest_by_hint[k] += newest
         self.last = np.where(running, move, self.last)
 
     def after_step(self, engine: HanabiEngine, actions: np.ndarray, running: np.ndarray) -> None:
@@ -188,8 +200,19 @@ def inspect_agent(
     }
 
 
+MIN_READING_PLAYS = 20  # plays behind a per-colour or per-rank newest share; fewer give None
+
+
+def _spread(shares: list[float | None]) -> float | None:
+    """max - min of the shares that are not None (None when fewer than two are)."""
+    known = [x for x in shares if x is not None]
+    return max(known) - min(known) if len(known) >= 2 else None
+
+
 def _fingerprint(st: _Stats, scores: np.ndarray, bombs: int, moves: int) -> dict[str, Any]:
     n = int(st.kind.sum())
+    shares = [_ratio(a, b) if b >= MIN_READING_PLAYS else None for a, b in zip(st.newest_by_hint, st.multi_by_hint)]
+    by_colour, by_rank = shares[:NUM_COLORS], shares[NUM_COLORS:]
     plays, discards, colour, rank = (int(x) for x in st.kind)
     s = scores.astype(np.float64)
     return {
@@ -203,6 +226,11 @@ def _fingerprint(st: _Stats, scores: np.ndarray, bombs: int, moves: int) -> dict
         "play_after_colour_hint_rate": _ratio(st.touched_plays[0], st.after_hint[0]),
         "play_after_rank_hint_rate": _ratio(st.touched_plays[1], st.after_hint[1]),
         "newest_touched_share": _ratio(st.newest_plays, st.multi_touched_plays),
+        "newest_touched_share_by_colour": by_colour,
+        "newest_touched_share_by_rank": by_rank,
+        "colour_reading_spread": _spread(by_colour),
+        "plays_after_multi_touch_by_colour": st.multi_by_hint[:NUM_COLORS].tolist(),
+        "plays_after_multi_touch_by_rank": st.multi_by_hint[NUM_COLORS:].tolist(),
         "discard_slots": (st.discard_slots / max(1, discards)).tolist(),
         "play_slots": (st.play_slots / max(1, plays)).tolist(),
         "mean_score": float(s.mean()),
@@ -273,6 +301,13 @@ def fingerprint_markdown(result: dict[str, Any]) -> str:
         lines.append(f"| {label} | {'-' if v is None else fmt.format(v)} |")
     for key, label in (("discard_slots", "discards by slot 0..4"), ("play_slots", "plays by slot 0..4")):
         lines.append(f"| {label} | {' / '.join(f'{x:.0%}' for x in fp[key])} |")
+    for key, label in (
+        ("newest_touched_share_by_colour", "newest card by hint colour R/Y/G/W/B"),
+        ("newest_touched_share_by_rank", "newest card by hint rank 1..5"),
+    ):
+        lines.append(f"| {label} | {' / '.join('-' if x is None else f'{x:.0%}' for x in fp[key])} |")
+    spread = fp["colour_reading_spread"]
+    lines.append(f"| colour reading spread (max - min) | {'-' if spread is None else f'{spread:.2f}'} |")
     return "\n".join(lines) + "\n"
 
 

@@ -35,6 +35,36 @@ def test_fingerprints_follow_the_family_conventions(prints):
         assert fp["misplay_rate"] == 0.0 and fp["bomb_rate"] == 0.0
 
 
+def test_per_colour_readings_follow_a_graded_agents_id():
+    """A graded agent reads each hint colour and rank by its own letter of the id (agents/rule_pool.py): in
+    ``gr-oonnn-nnooo`` red and yellow hints ask for the oldest touched card, green, white and blue ones for the
+    newest, rank 1-2 hints for the newest and 3-5 for the oldest. The per-hint shares must say so letter by
+    letter (a play can also follow from other knowledge, hence not exactly 0 or 1); a colour-symmetric
+    family reads every colour alike (spread 0)."""
+    from lh_bench.agents.rule_pool import graded_readings
+
+    agent = "gr-oonnn-nnooo-co-s1"
+    fp = inspect_agent(agent, games=GAMES, seed=1)["fingerprint"]
+    letters = graded_readings(agent)
+    shares = fp["newest_touched_share_by_colour"] + fp["newest_touched_share_by_rank"]
+    assert sum(x is not None for x in shares[:5]) == 5
+    for letter, share, n in zip(
+        letters, shares, fp["plays_after_multi_touch_by_colour"] + fp["plays_after_multi_touch_by_rank"]
+    ):
+        assert (share is None) == (n < 20)
+        if share is not None:
+            assert share > 0.9 if letter == "n" else share < 0.1, (letter, share)
+    assert fp["colour_reading_spread"] > 0.9
+
+
+def test_colour_symmetric_family_has_no_colour_spread(prints):
+    fp = prints["col-new-01"]["fingerprint"]
+    assert fp["colour_reading_spread"] is not None and fp["colour_reading_spread"] < 0.1
+    assert (
+        sum(fp["plays_after_multi_touch_by_colour"]) + sum(fp["plays_after_multi_touch_by_rank"]) <= fp["agent_moves"]
+    )
+
+
 def test_response_distance_separates_conventions_from_noise(prints):
     cn, co, rn = (prints[a] for a in ("col-new-01", "col-old-01", "rank-new-01"))
     assert response_distance(cn, cn) == 0.0
