@@ -21,7 +21,7 @@ from lh_bench.files import sha256_file
 from lh_bench.yaml_io import YamlError, load_yaml_file
 
 POOL_NAME = "lh-bench-default"
-POOL_VERSION = 3
+POOL_VERSION = 4
 #: the learner of the shipped tasks and of ``lh-bench tasks make`` unless one is given
 DEFAULT_LEARNER = "r2d2-iql-value-t1-s1"
 POOL_DIR = Path(__file__).resolve().parent

@@ -668,3 +668,163 @@ agents:
   own_td_games: 1000
   command: lh-bench pool train --method iql --type 1 --seed 2 --budget cpu_value --init r2d2:r2d2-iql-rankold-t1-s1 --out
     runs/third --id r2d2-iql-rankold-t1-s2 --set rl_anchor_updates=0 --set total_updates=3000 --save-evals
+- id: r2d2-iql-gr-t1-s1
+  kind: learned
+  family: iql
+  method: IQL
+  architecture: Type-1 (LSTM, 1 FF, 1 RNN, 256)
+  encoding: sad
+  description: 'R2D2 IQL Type-1 (LSTM, 1 FF, 1 RNN, 256) taught by gr-oonnn-nnooo-co-s1 (a colour-asymmetric graded agent):
+    behaviour clone + 2000 anchored and 1500 plain RL updates (value_weights/r2d2-iql-gr-value-t1-s1), then these 3000 plain
+    self-play updates; the IQL arm of the other-play experiment (docs/pool.md)'
+  weights: pool_weights/r2d2-iql-gr-t1-s1.pt
+  sha256: 83449c3437f8298c97d64a7ffdf06d3cee8ee933561279ecb8048113b23261ad
+  self_play_greedy: 17.215
+  self_play_sem: 0.2307
+  self_play_deals: seeds 1..1000, bomb 0, greedy
+  type: 1
+  seed: 1
+  init: r2d2:r2d2-iql-gr-value-t1-s1
+  budget: cpu_value
+  config:
+    method: iql
+    sad: false
+    other_play: false
+    aux_weight: 0.0
+    type: 1
+    rnn: lstm
+    num_ff: 1
+    num_rnn: 1
+    hidden: 256
+    gamma: 0.999
+    multi_step: 3
+    seq_len: 80
+    truncation_penalty: true
+    replay_capacity: 4096
+    burn_in: 512
+    priority_exponent: 0.9
+    priority_weight: 0.6
+    eta: 0.9
+    batch_size: 32
+    vdn_halves: true
+    lr: 0.00025
+    adam_eps: 1.5e-05
+    grad_clip: 5.0
+    target_sync: 100
+    num_games: 128
+    act_base_eps: 0.1
+    act_eps_alpha: 7.0
+    num_eps: 80
+    act_steps_per_round: 8
+    updates_per_round: 1
+    total_updates: 3000
+    eval_every: 500
+    eval_games: 1000
+    bc_updates: 6000
+    bc_games: 4096
+    bc_num_games: 256
+    bc_act_steps: 8
+    bc_loss: ce
+    bc_margin: 0.8
+    bc_margin_weight: 1.0
+    bc_td_weight: 0.25
+    bc_lr: 0.002
+    bc_lr_final: 0.0002
+    bc_batch_size: 64
+    recipe: value
+    rl_anchor_weight: 1.0
+    rl_anchor_final: 1.0
+    rl_anchor_updates: 0
+    rl_lr_final: 6.25e-05
+    torch_threads: 1
+  git_commit: fc8fda7931e9a32453a4837eefb5a8204eff2a47
+  env_steps: 3090432
+  teacher_steps: 0
+  updates: 3000
+  bc_updates: 0
+  wall_time_s: 587.5
+  torch_threads: 1
+  own_td_per_step: 0.2537
+  own_td_games: 1000
+  command: lh-bench pool train --method iql --type 1 --seed 1 --budget cpu_value --init r2d2:r2d2-iql-gr-value-t1-s1 --out
+    runs/fourth --id r2d2-iql-gr-t1-s1 --set rl_anchor_updates=0 --set total_updates=3000 --save-evals
+- id: r2d2-iql-op-gr-t1-s1
+  kind: learned
+  family: iql_op
+  method: IQL+OP
+  architecture: Type-1 (LSTM, 1 FF, 1 RNN, 256)
+  encoding: sad
+  description: 'R2D2 IQL+OP Type-1 (LSTM, 1 FF, 1 RNN, 256) taught by gr-oonnn-nnooo-co-s1: the same start as r2d2-iql-gr-t1-s1
+    (value_weights/r2d2-iql-gr-value-t1-s1), then 3000 self-play updates with other-play colour permutations; the OP arm of
+    the other-play experiment (docs/pool.md)'
+  weights: pool_weights/r2d2-iql-op-gr-t1-s1.pt
+  sha256: 1291ba352eaef70fd20e1ad3f522992e349e251900cfe7bd425f92869b9326d0
+  self_play_greedy: 16.667
+  self_play_sem: 0.247
+  self_play_deals: seeds 1..1000, bomb 0, greedy
+  type: 1
+  seed: 1
+  init: r2d2:r2d2-iql-gr-value-t1-s1
+  budget: cpu_value
+  config:
+    method: iql
+    sad: false
+    other_play: true
+    aux_weight: 0.0
+    type: 1
+    rnn: lstm
+    num_ff: 1
+    num_rnn: 1
+    hidden: 256
+    gamma: 0.999
+    multi_step: 3
+    seq_len: 80
+    truncation_penalty: true
+    replay_capacity: 4096
+    burn_in: 512
+    priority_exponent: 0.9
+    priority_weight: 0.6
+    eta: 0.9
+    batch_size: 32
+    vdn_halves: true
+    lr: 0.00025
+    adam_eps: 1.5e-05
+    grad_clip: 5.0
+    target_sync: 100
+    num_games: 128
+    act_base_eps: 0.1
+    act_eps_alpha: 7.0
+    num_eps: 80
+    act_steps_per_round: 8
+    updates_per_round: 1
+    total_updates: 3000
+    eval_every: 500
+    eval_games: 1000
+    bc_updates: 6000
+    bc_games: 4096
+    bc_num_games: 256
+    bc_act_steps: 8
+    bc_loss: ce
+    bc_margin: 0.8
+    bc_margin_weight: 1.0
+    bc_td_weight: 0.25
+    bc_lr: 0.002
+    bc_lr_final: 0.0002
+    bc_batch_size: 64
+    recipe: value
+    rl_anchor_weight: 1.0
+    rl_anchor_final: 1.0
+    rl_anchor_updates: 0
+    rl_lr_final: 6.25e-05
+    torch_threads: 1
+  git_commit: fc8fda7931e9a32453a4837eefb5a8204eff2a47
+  env_steps: 3088384
+  teacher_steps: 0
+  updates: 3000
+  bc_updates: 0
+  wall_time_s: 583.7
+  torch_threads: 1
+  own_td_per_step: 0.2689
+  own_td_games: 1000
+  command: lh-bench pool train --method iql+op --type 1 --seed 1 --budget cpu_value --init r2d2:r2d2-iql-gr-value-t1-s1 --out
+    runs/fourth-op --id r2d2-iql-op-gr-t1-s1 --set rl_anchor_updates=0 --set total_updates=3000 --save-evals

@@ -324,3 +324,82 @@ agents:
   own_td_games: 1000
   command: lh-bench pool train --method iql --type 1 --seed 1 --budget cpu_value --init r2d2:r2d2-iql-rankold-value-t1-s1
     --out runs/third --id r2d2-iql-rankold-t1-s1 --set rl_anchor_updates=0 --set total_updates=3000 --save-evals
+- id: r2d2-iql-gr-value-t1-s1
+  kind: learned
+  family: iql
+  method: IQL
+  architecture: Type-1 (LSTM, 1 FF, 1 RNN, 256)
+  encoding: sad
+  description: 'R2D2 IQL Type-1 (LSTM, 1 FF, 1 RNN, 256): behaviour clone of gr-oonnn-nnooo-co-s1 (6000 updates) + 2000 anchored
+    and 1500 plain self-play RL updates (value recipe); the common start of r2d2-iql-gr-t1-s1 and r2d2-iql-op-gr-t1-s1'
+  weights: value_weights/r2d2-iql-gr-value-t1-s1.pt
+  sha256: 8b4d14f1b05612a1b3f7be57cb32357a21d97fe7de1b23e07d72fae5b6646a02
+  self_play_greedy: 16.498
+  self_play_sem: 0.2496
+  self_play_deals: seeds 1..1000, bomb 0, greedy
+  type: 1
+  seed: 1
+  init: bc:gr-oonnn-nnooo-co-s1
+  budget: cpu_value
+  config:
+    method: iql
+    sad: false
+    other_play: false
+    aux_weight: 0.0
+    type: 1
+    rnn: lstm
+    num_ff: 1
+    num_rnn: 1
+    hidden: 256
+    gamma: 0.999
+    multi_step: 3
+    seq_len: 80
+    truncation_penalty: true
+    replay_capacity: 4096
+    burn_in: 512
+    priority_exponent: 0.9
+    priority_weight: 0.6
+    eta: 0.9
+    batch_size: 32
+    vdn_halves: true
+    lr: 0.00025
+    adam_eps: 1.5e-05
+    grad_clip: 5.0
+    target_sync: 100
+    num_games: 128
+    act_base_eps: 0.1
+    act_eps_alpha: 7.0
+    num_eps: 80
+    act_steps_per_round: 8
+    updates_per_round: 1
+    total_updates: 3500
+    eval_every: 500
+    eval_games: 1000
+    bc_updates: 6000
+    bc_games: 4096
+    bc_num_games: 256
+    bc_act_steps: 8
+    bc_loss: ce
+    bc_margin: 0.8
+    bc_margin_weight: 1.0
+    bc_td_weight: 0.25
+    bc_lr: 0.002
+    bc_lr_final: 0.0002
+    bc_batch_size: 64
+    recipe: value
+    rl_anchor_weight: 1.0
+    rl_anchor_final: 1.0
+    rl_anchor_updates: 2000
+    rl_lr_final: 6.25e-05
+    torch_threads: 1
+  git_commit: 0353e2d2fae1a4243db013efc63476967486bc71
+  env_steps: 3601408
+  teacher_steps: 12579170
+  updates: 3500
+  bc_updates: 6000
+  wall_time_s: 2634.0
+  torch_threads: 1
+  own_td_per_step: 0.3076
+  own_td_games: 1000
+  command: lh-bench pool train --method iql --type 1 --seed 1 --budget cpu_value --init bc:gr-oonnn-nnooo-co-s1 --out runs/fourth
+    --id r2d2-iql-gr-value-t1-s1 --set total_updates=3500 --save-evals
