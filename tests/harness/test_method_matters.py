@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from lh_bench.harness.inspect_agent import inspect_agent
+from lh_bench.harness.pool import cp_bands
 from lh_bench.harness.pool.crossplay import load_default_cp
 
 IQL, OP = "r2d2-iql-gr-t1-s1", "r2d2-iql-op-gr-t1-s1"
@@ -19,13 +20,9 @@ TEACHER = "gr-oonnn-nnooo-co-s1"
 UNIFORM = "gr-nnnnn-ooooo-co-s1"  # every colour hint asks for the newest touched card
 
 
-def _sym(m):
-    return (m.mean + m.mean.T) / 2, np.sqrt(m.sem**2 + m.sem.T**2) / 2
-
-
 def test_op_arm_differs_from_iql_arm_in_cp_profile():
     m = load_default_cp()
-    mean, sem = _sym(m)
+    mean, sem = cp_bands.symmetrised(m.mean), m.sem  # each pair is played once and mirrored: one s.e.m. per pair
     i, o = m.ids.index(IQL), m.ids.index(OP)
     others = [k for k in range(len(m.ids)) if k not in (i, o)]
     diff = mean[o, others] - mean[i, others]
