@@ -1,4 +1,5 @@
-"""The examples of docs/learners.md work as the docs say: the torch learner passes the learner checks and runs."""
+"""The examples work as the docs say: the torch learner of docs/learners.md passes the learner checks and runs;
+the CP-row comparison of docs/pool.md counts what it says."""
 
 from __future__ import annotations
 
@@ -36,3 +37,28 @@ def test_example_learner_completes_a_smoke_run_and_is_labelled_by_its_class(tmp_
     table2 = capsys.readouterr().out.split("Table 2")[1]
     assert "MLPLearner (before)" in table2 and "MLPLearner (after)" in table2
     assert learner not in table2
+
+
+def _load_example(name: str):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_cp_row_comparison_counts_pairs_apart_by_more_than_their_noise():
+    import numpy as np
+
+    rows = _load_example("cp_row_of_weights")
+    ids = ["a", "b", "x", "y", "z"]
+    mean = np.full((5, 5), 10.0)
+    mean[0, 2] = mean[2, 0] = 14.0  # a and b differ with x by 4 points: far beyond 3 s.e.m. of 0.2
+    mean[0, 3] = mean[3, 0] = 10.5  # with y by 0.5: within 3 x 0.28
+    sem = np.full((5, 5), 0.2)
+    r = rows.compare_rows(ids, mean, sem, "a", "b", ["x", "y", "z"])
+    assert r["agents"] == 3 and r["differ_by_3_sem"] == 1
+    assert r["mean_abs_difference"] == pytest.approx((4.0 + 0.5) / 3)
+    with pytest.raises(SystemExit, match="ID=FILE.pt"):
+        rows.extra_agent("no-equals-sign.pt", None)

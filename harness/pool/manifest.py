@@ -219,9 +219,10 @@ def manifest_text(manifest: dict) -> str:
 
 def load_agent(spec: str, device: str = "cpu", **kwargs):
     """The policy named by ``spec``: a pool id (built by the pool, on ``device``), a registered rule agent that is
-    not in the pool (``lh-bench rule-agents list``: the convention families of pool version 1, graded ids), else
-    a ``MODULE:CLASS`` or ``FILE.py:CLASS`` spec built by :func:`~lh_bench.harness.agent_loading.load_policy`
-    with ``kwargs``.
+    not in the pool (``lh-bench rule-agents list``: the convention families of pool version 1, graded ids), an R2D2
+    weights file (``*.pt``, as ``lh-bench pool train`` writes them: :func:`weights_file_policy`), else a
+    ``MODULE:CLASS`` or ``FILE.py:CLASS`` spec built by :func:`~lh_bench.harness.agent_loading.load_policy` with
+    ``kwargs``.
 
     Errors are one line (:class:`~lh_bench.errors.LhBenchError`, exit code 2) naming the spec."""
     from lh_bench.errors import one_line
@@ -230,6 +231,8 @@ def load_agent(spec: str, device: str = "cpu", **kwargs):
     if not isinstance(spec, str) or not spec.strip():
         raise LhBenchError(f"agent spec must be MODULE:CLASS, FILE.py:CLASS or a pool id, got {spec!r}", 2)
     spec = spec.strip()
+    if spec.endswith(".pt") and ":" not in spec:
+        return check_policy_object(spec, weights_file_policy(spec, device=device))
     if ":" in spec:
         return load_policy(spec, **kwargs)
     pool = load_pool()
@@ -240,7 +243,7 @@ def load_agent(spec: str, device: str = "cpu", **kwargs):
         try:
             rule = get_rule_agent(spec)
         except KeyError:
-            hint = "see 'lh-bench pool list', 'lh-bench rule-agents list'"
+            hint = "see 'lh-bench pool list', 'lh-bench rule-agents list'; a weights file ends in .pt"
             raise LhBenchError(f"agent {spec!r}: unknown pool id or rule agent ({hint})", 2) from None
         return check_policy_object(spec, RuleBasedPolicy(rule))
     try:
@@ -250,3 +253,25 @@ def load_agent(spec: str, device: str = "cpu", **kwargs):
     except Exception as exc:
         raise LhBenchError(f"agent {spec!r}: building the pool agent failed: {one_line(exc)}", 2) from exc
     return check_policy_object(spec, obj)
+
+
+def weights_file_policy(path: str | Path, device: str = "cpu"):
+    """An eval-mode R2D2 policy from a weights file. When a ``learned.yaml`` beside the file (the folder
+    ``lh-bench pool train --out`` wrote) lists it, the file must match that entry's sha256; a file no manifest
+    lists is loaded as it is (``torch.load(..., weights_only=True)``: tensors and plain data only)."""
+    from lh_bench.agents.r2d2.agent import load_r2d2_policy
+
+    path = Path(path)
+    if not path.is_file():
+        raise LhBenchError(f"agent {str(path)!r}: weights file not found", 2)
+    sha256 = None
+    manifest = path.parent / "learned.yaml"
+    if manifest.is_file():
+        for e in (load_yaml_file(manifest) or {}).get("agents", []) or []:
+            if (
+                isinstance(e, dict)
+                and Path(str(e.get("weights", ""))).name == path.name
+                and e.get("sha256") is not None
+            ):
+                sha256 = str(e["sha256"])
+    return load_r2d2_policy(path, sha256, device=device)

@@ -22,7 +22,7 @@ def register(sub) -> None:
         "row (mean score, s.e.m., perfect games), its self-play, and its place among the pool's agents by mean "
         "cross-play over the same partners (shipped matrix; with its 500 games and seed 0).",
     )
-    p.add_argument("agent", metavar="AGENT", help="a pool id, MODULE:CLASS or FILE.py:CLASS")
+    p.add_argument("agent", metavar="AGENT", help="a pool id, R2D2 weights (.pt), MODULE:CLASS or FILE.py:CLASS")
     p.add_argument(
         "--against", nargs="+", default=["pool"], metavar="ID",
         help="partners: 'pool' (every pool agent, the default) and / or pool ids and code specs",

@@ -14,7 +14,7 @@ def register(sub) -> None:
         description="Play evaluation games of AGENT with a partner (itself by default) and write action_matrix.png "
         "(P(agent's response | partner's last move)), fingerprint.md and fingerprint.json into --out.",
     )
-    p.add_argument("agent", help="pool id (e.g. col-new-01), MODULE:CLASS or FILE.py:CLASS")
+    p.add_argument("agent", help="pool id (e.g. col-new-01), R2D2 weights file (.pt), MODULE:CLASS or FILE.py:CLASS")
     p.add_argument("--partner", help="the partner's spec (default: a second copy of AGENT)")
     p.add_argument("--games", type=int, default=1000, help="games (default 1000)")
     p.add_argument("--seed", type=int, default=0, help="evaluation seed: the deals of 'evaluate' (default 0)")
