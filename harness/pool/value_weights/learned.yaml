@@ -642,3 +642,163 @@ agents:
   own_td_games: 1000
   command: lh-bench pool train --method iql+op --type 1 --seed 2 --budget cpu_value --init r2d2:r2d2-iql-gr-value-t1-s1 --out
     runs/op2-op --id r2d2-iql-op-gr-t1-s2 --set rl_anchor_updates=0 --set total_updates=3000 --save-evals
+- id: r2d2-iql-op-value-t1-s1
+  kind: learned
+  family: iql_op
+  method: IQL+OP
+  architecture: Type-1 (LSTM, 1 FF, 1 RNN, 256)
+  encoding: sad
+  description: 'R2D2 IQL+OP Type-1 (LSTM, 1 FF, 1 RNN, 256), seed 1, init r2d2:r2d2-iql-op-t1-s1, budget cpu_value: the shipped
+    behaviour clone r2d2-iql-op-t1-s1 + 2000 anchored self-play updates with other-play (value recipe, stage 1 of its conversion
+    to a value learner); measured, not a pool agent (docs/pool.md)'
+  weights: value_weights/r2d2-iql-op-value-t1-s1.pt
+  sha256: cb3ededa1f9b1ec4e2d978fd9f92bfd812ee0cd0416b4d91b74074eb0ace1980
+  self_play_greedy: 16.904
+  self_play_sem: 0.2334
+  self_play_deals: seeds 1..1000, bomb 0, greedy
+  type: 1
+  seed: 1
+  init: r2d2:r2d2-iql-op-t1-s1
+  budget: cpu_value
+  config:
+    method: iql
+    sad: false
+    other_play: true
+    aux_weight: 0.0
+    type: 1
+    rnn: lstm
+    num_ff: 1
+    num_rnn: 1
+    hidden: 256
+    gamma: 0.999
+    multi_step: 3
+    seq_len: 80
+    truncation_penalty: true
+    replay_capacity: 4096
+    burn_in: 512
+    priority_exponent: 0.9
+    priority_weight: 0.6
+    eta: 0.9
+    batch_size: 32
+    vdn_halves: true
+    lr: 0.00025
+    adam_eps: 1.5e-05
+    grad_clip: 5.0
+    target_sync: 100
+    num_games: 128
+    act_base_eps: 0.1
+    act_eps_alpha: 7.0
+    num_eps: 80
+    act_steps_per_round: 8
+    updates_per_round: 1
+    total_updates: 2000
+    eval_every: 500
+    eval_games: 1000
+    bc_updates: 6000
+    bc_games: 4096
+    bc_num_games: 256
+    bc_act_steps: 8
+    bc_loss: ce
+    bc_margin: 0.8
+    bc_margin_weight: 1.0
+    bc_td_weight: 0.25
+    bc_lr: 0.002
+    bc_lr_final: 0.0002
+    bc_batch_size: 64
+    recipe: value
+    rl_anchor_weight: 1.0
+    rl_anchor_final: 1.0
+    rl_anchor_updates: 2000
+    rl_lr_final: 6.25e-05
+    torch_threads: 1
+  git_commit: 3837f850f4393385e59b6ec91fe649d69b82156f
+  env_steps: 2066432
+  teacher_steps: 0
+  updates: 2000
+  bc_updates: 0
+  wall_time_s: 811.7
+  torch_threads: 1
+  own_td_per_step: 0.2954
+  own_td_games: 1000
+  command: lh-bench pool train --method iql+op --type 1 --seed 1 --budget cpu_value --init r2d2:r2d2-iql-op-t1-s1 --out runs/opvalue
+    --id r2d2-iql-op-value-t1-s1 --save-evals
+- id: r2d2-iql-op-value2-t1-s1
+  kind: learned
+  family: iql_op
+  method: IQL+OP
+  architecture: Type-1 (LSTM, 1 FF, 1 RNN, 256)
+  encoding: sad
+  description: 'R2D2 IQL+OP Type-1 (LSTM, 1 FF, 1 RNN, 256), seed 1, init r2d2:r2d2-iql-op-value-t1-s1, budget cpu_value:
+    stage 1 (value_weights/r2d2-iql-op-value-t1-s1) + 1500 plain self-play updates with other-play: r2d2-iql-op-t1-s1 converted
+    to a value learner; passes the no-op task; measured, not a pool agent (docs/pool.md)'
+  weights: value_weights/r2d2-iql-op-value2-t1-s1.pt
+  sha256: 60e87e397651612d74469a908b48cfdb30cbb13afc1343644a5307cec94a1910
+  self_play_greedy: 17.138
+  self_play_sem: 0.2172
+  self_play_deals: seeds 1..1000, bomb 0, greedy
+  type: 1
+  seed: 1
+  init: r2d2:r2d2-iql-op-value-t1-s1
+  budget: cpu_value
+  config:
+    method: iql
+    sad: false
+    other_play: true
+    aux_weight: 0.0
+    type: 1
+    rnn: lstm
+    num_ff: 1
+    num_rnn: 1
+    hidden: 256
+    gamma: 0.999
+    multi_step: 3
+    seq_len: 80
+    truncation_penalty: true
+    replay_capacity: 4096
+    burn_in: 512
+    priority_exponent: 0.9
+    priority_weight: 0.6
+    eta: 0.9
+    batch_size: 32
+    vdn_halves: true
+    lr: 0.00025
+    adam_eps: 1.5e-05
+    grad_clip: 5.0
+    target_sync: 100
+    num_games: 128
+    act_base_eps: 0.1
+    act_eps_alpha: 7.0
+    num_eps: 80
+    act_steps_per_round: 8
+    updates_per_round: 1
+    total_updates: 1500
+    eval_every: 500
+    eval_games: 1000
+    bc_updates: 6000
+    bc_games: 4096
+    bc_num_games: 256
+    bc_act_steps: 8
+    bc_loss: ce
+    bc_margin: 0.8
+    bc_margin_weight: 1.0
+    bc_td_weight: 0.25
+    bc_lr: 0.002
+    bc_lr_final: 0.0002
+    bc_batch_size: 64
+    recipe: value
+    rl_anchor_weight: 1.0
+    rl_anchor_final: 1.0
+    rl_anchor_updates: 0
+    rl_lr_final: 6.25e-05
+    torch_threads: 1
+  git_commit: 3837f850f4393385e59b6ec91fe649d69b82156f+dirty
+  env_steps: 1554432
+  teacher_steps: 0
+  updates: 1500
+  bc_updates: 0
+  wall_time_s: 546.3
+  torch_threads: 1
+  own_td_per_step: 0.2393
+  own_td_games: 1000
+  command: lh-bench pool train --method iql+op --type 1 --seed 1 --budget cpu_value --init r2d2:r2d2-iql-op-value-t1-s1 --out
+    runs/opvalue --id r2d2-iql-op-value2-t1-s1 --set rl_anchor_updates=0 --set total_updates=1500 --save-evals
