@@ -21,6 +21,7 @@ import os
 import numpy as np
 
 from lh_bench.files import sha256_file
+from lh_bench.harness.pool.cp_bands import symmetrised
 from lh_bench.harness.pool.crossplay import compute_cp, load_default_cp
 from lh_bench.harness.pool.manifest import POOL_DIR, Pool, PoolAgent, load_pool
 
@@ -38,7 +39,7 @@ def extra_agent(spec: str, like: PoolAgent) -> PoolAgent:
 
 def compare_rows(ids: list[str], mean: np.ndarray, sem: np.ndarray, a: str, b: str, over: list[str]) -> dict:
     """Rows of ``a`` and ``b`` (mean and sem float64[N, N] over ``ids``) compared over the agents ``over``."""
-    sym = (mean + mean.T) / 2
+    sym = symmetrised(mean)
     ia, ib, cols = ids.index(a), ids.index(b), [ids.index(c) for c in over]
     d = sym[ia, cols] - sym[ib, cols]
     noise = np.sqrt(sem[ia, cols] ** 2 + sem[ib, cols] ** 2)
