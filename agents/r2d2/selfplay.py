@@ -613,8 +613,15 @@ def train_selfplay(
 
 
 def final_result(
-    agent: R2D2Agent, config: R2D2Config, eval_games: int | None, log, env_steps: int, teacher_steps: int,
-    bc_updates: int, t_start: float, history: list,
+    agent: R2D2Agent,
+    config: R2D2Config,
+    eval_games: int | None,
+    log,
+    env_steps: int,
+    teacher_steps: int,
+    bc_updates: int,
+    t_start: float,
+    history: list,
 ) -> TrainResult:
     """The end of a training run: greedy self-play on ``eval_games`` deals (default ``config.eval_games``) from
     ``EVAL_SEED0``, logged, and the run's :class:`TrainResult` (wall time from ``t_start``, a ``perf_counter``)."""

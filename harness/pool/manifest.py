@@ -264,14 +264,18 @@ def weights_file_policy(path: str | Path, device: str = "cpu"):
     path = Path(path)
     if not path.is_file():
         raise LhBenchError(f"agent {str(path)!r}: weights file not found", 2)
-    sha256 = None
+    return load_r2d2_policy(path, recorded_sha256(path), device=device)
+
+
+def recorded_sha256(path: str | Path) -> str | None:
+    """The sha256 that the ``learned.yaml`` beside a weights file records for it, or None when no manifest
+    there lists the file."""
+    path = Path(path)
     manifest = path.parent / "learned.yaml"
-    if manifest.is_file():
-        for e in (load_yaml_file(manifest) or {}).get("agents", []) or []:
-            if (
-                isinstance(e, dict)
-                and Path(str(e.get("weights", ""))).name == path.name
-                and e.get("sha256") is not None
-            ):
-                sha256 = str(e["sha256"])
-    return load_r2d2_policy(path, sha256, device=device)
+    if not manifest.is_file():
+        return None
+    sha256 = None
+    for e in (load_yaml_file(manifest) or {}).get("agents", []) or []:
+        if isinstance(e, dict) and Path(str(e.get("weights", ""))).name == path.name and e.get("sha256") is not None:
+            sha256 = str(e["sha256"])
+    return sha256

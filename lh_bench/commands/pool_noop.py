@@ -54,10 +54,15 @@ def register_noop(pool_subparsers) -> None:
 
 
 def resolve_learner(spec: str, sha256: str | None) -> tuple[Path, str | None]:
-    """(weights file, expected sha256) of a pool id or a weights path."""
+    """(weights file, expected sha256) of a pool id or a weights path. A weights path is checked against
+    ``--sha256`` when given, else against the ``learned.yaml`` beside it when that lists the file."""
     path = Path(spec)
     if spec.endswith(".pt") or path.is_file():
-        return path, sha256
+        from lh_bench.harness.pool.manifest import recorded_sha256
+
+        if not path.is_file():
+            raise LhBenchError(f"learner {spec!r}: weights file not found", 2)
+        return path, sha256 or recorded_sha256(path)
     from lh_bench.harness.pool.manifest import POOL_DIR, load_pool
 
     pool = load_pool()

@@ -50,3 +50,23 @@ def test_a_weights_file_is_an_agent_spec_checked_against_the_manifest_beside_it(
         load_agent(str(listed))
     with pytest.raises(LhBenchError, match="weights file not found"):
         load_agent(str(tmp_path / "missing.pt"))
+
+
+def test_the_noop_command_checks_a_weights_file_against_the_manifest_beside_it(tmp_path):
+    import shutil
+
+    from lh_bench.commands.pool_noop import resolve_learner
+    from lh_bench.errors import LhBenchError
+    from lh_bench.harness.pool.manifest import recorded_sha256
+
+    shipped = POOL_DIR / "value_weights" / WEIGHTS
+    entry = next(
+        e for e in load_yaml_file(shipped.parent / "learned.yaml")["agents"] if e["weights"].endswith("/" + WEIGHTS)
+    )
+    assert resolve_learner(str(shipped), None) == (shipped, entry["sha256"])
+    assert resolve_learner(str(shipped), "f" * 64)[1] == "f" * 64  # --sha256 given: that one is checked
+    alone = tmp_path / WEIGHTS
+    shutil.copy(shipped, alone)
+    assert recorded_sha256(alone) is None and resolve_learner(str(alone), None) == (alone, None)
+    with pytest.raises(LhBenchError, match="weights file not found"):
+        resolve_learner(str(tmp_path / "missing.pt"), None)
