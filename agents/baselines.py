@@ -53,6 +53,7 @@ restored copy acts and updates bit for bit like the original.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -63,7 +64,7 @@ from torch import nn
 from lh_bench.errors import LhBenchError
 from lh_bench.suite.rules import GameConfig
 
-from .cl_config import BASELINE_NAMES, CLConfig, make_cl_config, resolved_sizes
+from .cl_config import BASELINE_NAMES, FEW_SHOT_ONLY_FIELDS, CLConfig, make_cl_config, resolved_sizes
 from .cl_math import agem_project, ewc_penalty, fisher_from_grads, flat_grad, online_fisher, set_flat_grad
 from .cl_memory import EpisodicMemory
 from .r2d2.agent import R2D2Agent, load_r2d2_policy
@@ -340,7 +341,10 @@ class CLLearner(R2D2Agent):
         c = d.get("cl")
         if c is None:
             raise ValueError("not a baseline learner's state_dict (no 'cl' entry)")
-        if CLConfig.from_dict(dict(c["config"])) != self.cl or dict(c["sizes"]) != self.sizes:
+        saved = dataclasses.replace(
+            CLConfig.from_dict(dict(c["config"])), **{f: getattr(self.cl, f) for f in FEW_SHOT_ONLY_FIELDS}
+        )
+        if saved != self.cl or dict(c["sizes"]) != self.sizes:
             raise ValueError(f"state_dict was saved by a {c.get('class')} learner with other settings or sizes")
         self.few_shot = bool(c["few_shot"])
         super().load_state_dict(d)

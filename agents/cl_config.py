@@ -123,6 +123,10 @@ CPU_PRESETS: dict[str, dict] = {
 }
 
 #: The budget keys the learner reads (the harness passes the task's budget as a dict of these keys and more).
+# Fields only a few-shot copy reads: a learner state saved under other values restores into a learner with these
+# (the few-shot ablation of another rate), since the training trajectory never depends on them.
+FEW_SHOT_ONLY_FIELDS = ("few_shot_lr", "few_shot_target_sync")
+
 BUDGET_KEYS = (
     "epochs_per_task",
     "updates_per_epoch",

@@ -39,33 +39,42 @@ ABLATION_FILE = "few_shot_ablation.json"
 FORMAT = 1
 
 
-def harness_for(run_dir: str | Path, updates: int = 0, device: str | None = None):
+def harness_for(run_dir: str | Path, updates: int = 0, device: str | None = None, learner_args: dict | None = None):
     """A :class:`~lh_bench.harness.continual.ContinualHarness` of a finished run (its spec.yaml, manifest and
-    budget, with ``few_shot_updates`` = ``updates``); reads only."""
-    from .continual import ContinualHarness, RunSettings
+    budget, with ``few_shot_updates`` = ``updates``; ``learner_args`` over the manifest's learner arguments);
+    reads only."""
+    from .continual import ContinualHarness, RunSettings, check_learner_args
 
     rd = RunDir(run_dir)
     for need in (rd.spec_path, rd.manifest_path, rd.results_path):
         if not need.is_file():
             raise LhBenchError(f"{run_dir}: not a run directory (no {need.name})", 2)
     manifest = rd.read_manifest()
+    if learner_args:
+        check_learner_args(manifest["agent"], learner_args)
     spec = load_task(rd.spec_path, known_agents(pool_info().ids))
     budget = dataclasses.replace(spec.budget(manifest["budget"]), few_shot_updates=int(updates))
     settings = RunSettings(
         spec=spec, budget=budget, agent=manifest["agent"], seeds=list(manifest["seeds"]),
         device=device or manifest.get("device") or "cpu", timeout=manifest.get("timeout"),
-        learner_kwargs=dict(manifest.get("learner_args") or {}),
+        learner_kwargs={**(manifest.get("learner_args") or {}), **(learner_args or {})},
     )  # fmt: skip
     return ContinualHarness(settings, rd), rd
 
 
 def few_shot_ablation(
-    run_dir: str | Path, updates: Sequence[int], seeds: Sequence[int] | None = None, device: str | None = None
+    run_dir: str | Path,
+    updates: Sequence[int],
+    seeds: Sequence[int] | None = None,
+    device: str | None = None,
+    learner_args: dict | None = None,
 ) -> dict:
-    """The ablation dict of the module docstring for the run's complete seeds (or ``seeds``)."""
+    """The ablation dict of the module docstring for the run's complete seeds (or ``seeds``). ``learner_args``
+    (e.g. ``{"few_shot_lr": 6.25e-5}``) change the learner the checkpoints are restored into, so its few-shot
+    round is no longer the run's; they are recorded under ``"learner_args"``."""
     if not updates or any(int(u) < 0 for u in updates):
         raise LhBenchError("few-shot ablation: give one or more numbers of updates >= 0", 2)
-    harness, rd = harness_for(run_dir, 0, device)
+    harness, rd = harness_for(run_dir, 0, device, learner_args)
     results = rd.read_results()
     T = len(results["partners"])
     per_seed = {int(s["seed"]): s for s in results["per_seed"] if s.get("complete")}
@@ -82,6 +91,8 @@ def few_shot_ablation(
         "commit": git_commit(),
         "per_seed": [],
     }
+    if learner_args:
+        out["learner_args"] = dict(learner_args)
     for seed in chosen:
         sr = per_seed[seed]
         c = max(ck["index"] for ck in sr["checkpoints"] if ck["end_of_task"])
@@ -104,18 +115,18 @@ def few_shot_ablation(
     return out
 
 
-def ablation_path(run_dir: str | Path, force: bool = False) -> Path:
-    """The run's :data:`ABLATION_FILE`; LhBenchError when one exists and ``force`` is not given (checked before
-    the games are played and again before writing)."""
-    path = Path(run_dir) / ABLATION_FILE
+def ablation_path(run_dir: str | Path, force: bool = False, out: str | Path | None = None) -> Path:
+    """``out``, or the run's :data:`ABLATION_FILE`; LhBenchError when it exists and ``force`` is not given
+    (checked before the games are played and again before writing)."""
+    path = Path(out) if out is not None else Path(run_dir) / ABLATION_FILE
     if path.exists() and not force:
         raise LhBenchError(f"{path} exists (use --force to replace it)", 2)
     return path
 
 
-def write_ablation(run_dir: str | Path, ablation: dict, force: bool = False) -> Path:
-    """Write ``ablation`` to the run's :data:`ABLATION_FILE` atomically (see :func:`ablation_path`); returns its
-    path."""
-    path = ablation_path(run_dir, force)
+def write_ablation(run_dir: str | Path, ablation: dict, force: bool = False, out: str | Path | None = None) -> Path:
+    """Write ``ablation`` to ``out`` or the run's :data:`ABLATION_FILE` atomically (see :func:`ablation_path`);
+    returns its path."""
+    path = ablation_path(run_dir, force, out)
     atomic_write_json(path, ablation)
     return path

@@ -371,6 +371,17 @@ def test_state_dict_round_trip_and_determinism(name):
     assert [c.status for c in report.checks] == ["pass"] * len(report.checks)
 
 
+def test_a_state_restores_into_other_few_shot_settings_only():
+    from lh_bench.agents import baselines as bl
+
+    sd = _factory(bl.Naive)(1).state_dict()
+    other_rate = _factory(bl.Naive, few_shot_lr=6.25e-5, few_shot_target_sync=2)(2)
+    other_rate.load_state_dict(sd)  # few-shot-only fields: restored, the new values kept
+    assert other_rate.cl.few_shot_lr == 6.25e-5 and other_rate.cl.few_shot_target_sync == 2
+    with pytest.raises(ValueError, match="other settings or sizes"):
+        _factory(bl.Naive, lr=6.25e-5)(2).load_state_dict(sd)
+
+
 def _incomplete_state_learner(kind: str) -> type:
     """A baseline whose state_dict misses something: its episodic memory, or its target-sync clock."""
     from lh_bench.agents import baselines as bl
