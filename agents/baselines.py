@@ -37,8 +37,8 @@ minibatch gradient of the loss without the penalty / batch size; ``fisher_source
 
 **Few-shot copies** (the harness's ``begin_few_shot`` hook): a fresh buffer of ``few_shot_buffer_size``
 sequences, burn-in ``few_shot_burn_in``, a fresh optimiser of the same kind at the current task's learning rate
-(``few_shot_lr`` if set), target sync every 5 updates, plain R2D2 updates (no replay of memories, no penalty, no
-dropout).
+(``few_shot_lr`` if set; ``few_shot_optimizer="kept"`` keeps the learner's optimiser state instead), target sync
+every 5 updates, plain R2D2 updates (no replay of memories, no penalty, no dropout).
 
 Deviations from the paper's code, on purpose: ER refreshes a memory's priorities from the TD errors of the joint
 forward pass (the code runs a second forward pass on the memory batch); A-GEM updates each memory's priorities from
@@ -264,11 +264,16 @@ class CLLearner(R2D2Agent):
         """Consolidate (overridden by ER / A-GEM / EWC)."""
 
     def begin_few_shot(self, agent_id: str) -> None:
-        """The harness's few-shot copy: fresh small buffer and optimiser, plain updates (module docstring)."""
+        """The harness's few-shot copy: fresh small buffer and optimiser (``few_shot_optimizer="kept"``: the
+        learner's optimiser and its state, at the few-shot rate), plain updates (module docstring)."""
         self.few_shot = True
         self.task_updates = 0
         self.lr = float(self.cl.few_shot_lr or self.cl.task_lr(max(0, self.task_index)))
-        self.optim = self._new_optim(self.lr)
+        if self.cl.few_shot_optimizer == "kept":
+            for group in self.optim.param_groups:
+                group["lr"] = self.lr
+        else:
+            self.optim = self._new_optim(self.lr)
         self.drop_replay()
         self.ensure_replay(1, capacity=self.sizes["few_shot_capacity"])
 

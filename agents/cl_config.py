@@ -65,6 +65,7 @@ class CLConfig:
     # ----- few-shot copies
     few_shot_lr: float = 0.0  # 0: the current task's rate (task_lr), as the paper's final_lr without decay
     few_shot_target_sync: int = 5
+    few_shot_optimizer: str = "fresh"  # fresh: a new optimiser, as the paper; kept: the learner's, at few_shot_lr
     # ----- a fresh network (when the task's learner has no weights) and threads
     fresh_type: int = 2  # the paper learner iql_2p_210 is Type-2
     fresh_hidden: int = 0  # 0: the type's
@@ -77,6 +78,8 @@ class CLConfig:
             raise ValueError(f"optimizer must be one of {OPTIMIZERS}, got {self.optimizer!r}")
         if self.fisher_source not in FISHER_SOURCES:
             raise ValueError(f"fisher_source must be one of {FISHER_SOURCES}, got {self.fisher_source!r}")
+        if self.few_shot_optimizer not in ("fresh", "kept"):
+            raise ValueError(f"few_shot_optimizer must be fresh or kept, got {self.few_shot_optimizer!r}")
         if self.memory_priority not in ("td", "fifo", "reward"):
             raise ValueError(f"memory_priority must be td, fifo or reward, got {self.memory_priority!r}")
         if not 0.0 <= self.dropout < 1.0:
@@ -125,7 +128,7 @@ CPU_PRESETS: dict[str, dict] = {
 #: The budget keys the learner reads (the harness passes the task's budget as a dict of these keys and more).
 # Fields only a few-shot copy reads: a learner state saved under other values restores into a learner with these
 # (the few-shot ablation of another rate), since the training trajectory never depends on them.
-FEW_SHOT_ONLY_FIELDS = ("few_shot_lr", "few_shot_target_sync")
+FEW_SHOT_ONLY_FIELDS = ("few_shot_lr", "few_shot_target_sync", "few_shot_optimizer")
 
 BUDGET_KEYS = (
     "epochs_per_task",

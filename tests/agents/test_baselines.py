@@ -382,6 +382,33 @@ def test_a_state_restores_into_other_few_shot_settings_only():
         _factory(bl.Naive, lr=6.25e-5)(2).load_state_dict(sd)
 
 
+def test_a_few_shot_copy_starts_a_fresh_optimiser_or_keeps_the_learners():
+    import torch
+
+    from lh_bench.agents import baselines as bl
+
+    learner = _factory(bl.Naive)(1)
+    for p in learner.online.parameters():
+        p.grad = torch.ones_like(p)
+    learner.optim.step()  # some Adam state to keep
+    sd = learner.state_dict()
+    fresh, kept = (
+        _factory(bl.Naive, few_shot_lr=1e-5)(2),
+        _factory(bl.Naive, few_shot_lr=1e-5, few_shot_optimizer="kept")(2),
+    )
+    for copy_ in (fresh, kept):
+        copy_.load_state_dict(sd)
+        copy_.begin_few_shot("x")
+        assert [g["lr"] for g in copy_.optim.param_groups] == [1e-5]
+    assert len(fresh.optim.state) == 0
+    first = next(iter(kept.online.parameters()))
+    assert torch.equal(
+        kept.optim.state[first]["exp_avg"], learner.optim.state[next(iter(learner.online.parameters()))]["exp_avg"]
+    )
+    with pytest.raises(ValueError, match="few_shot_optimizer"):
+        _factory(bl.Naive, few_shot_optimizer="sgd")(1)
+
+
 def _incomplete_state_learner(kind: str) -> type:
     """A baseline whose state_dict misses something: its episodic memory, or its target-sync clock."""
     from lh_bench.agents import baselines as bl
