@@ -62,28 +62,20 @@ def test_the_command_writes_once_and_refuses_bad_input(finished_run, tmp_path, c
 
 
 def test_learner_args_change_the_round_and_go_to_their_own_file(finished_run, tmp_path, capsys):
+    results = json.loads((finished_run / "results.json").read_text())
+    seed = results["per_seed"][0]
+    u = str(results["budget"]["few_shot_updates"])
     own = finished_run / ABLATION_FILE
     before = own.read_bytes() if own.exists() else None
-    assert main(["fewshot", str(finished_run), "--updates", "3", "--learner-arg", "few_shot_lr=1e-12"]) == 2
+    assert main(["fewshot", str(finished_run), "--updates", u, "--learner-arg", "few_shot_lr=1e-12"]) == 2
     assert "give --out FILE" in capsys.readouterr().err
     out = tmp_path / "lr.json"
-    argv = [
-        "fewshot",
-        str(finished_run),
-        "--updates",
-        "0",
-        "3",
-        "--learner-arg",
-        "few_shot_lr=1e-12",
-        "--out",
-        str(out),
-    ]
+    argv = ["fewshot", str(finished_run), "--updates", u, "--learner-arg", "few_shot_lr=1e-12", "--out", str(out)]
     assert main(argv) == 0
     ab = json.loads(out.read_text())
     assert ab["learner_args"] == {"few_shot_lr": 1e-12}
-    rows = ab["per_seed"][0]["rows"]
-    assert rows["3"]["mean"] == rows["0"]["mean"]  # steps of 1e-12 leave fp32 weights as they are
-    default = few_shot_ablation(finished_run, [3])["per_seed"][0]["rows"]["3"]
-    assert default["mean"] != rows["3"]["mean"]  # the run's own rate moves the learner
+    row = ab["per_seed"][0]["rows"][u]["mean"]
+    assert row == seed["zero_shot"]["mean"][-1]  # steps of 1e-12 leave fp32 weights as they are
+    assert row != seed["few_shot"]["mean"][-1]  # the run's own round, at its rate, moved the learner
     assert (own.read_bytes() if own.exists() else None) == before  # the run's own ablation untouched
     assert main(argv) == 2 and "exists (use --force" in capsys.readouterr().err
