@@ -116,9 +116,11 @@ def few_shot_ablation(
 
 
 def ablation_path(run_dir: str | Path, force: bool = False, out: str | Path | None = None) -> Path:
-    """``out``, or the run's :data:`ABLATION_FILE`; LhBenchError when it exists and ``force`` is not given
-    (checked before the games are played and again before writing)."""
+    """``out``, or the run's :data:`ABLATION_FILE`; LhBenchError when its folder is missing or it exists and
+    ``force`` is not given (checked before the games are played and again before writing)."""
     path = Path(out) if out is not None else Path(run_dir) / ABLATION_FILE
+    if not path.parent.is_dir():
+        raise LhBenchError(f"{path}: its folder does not exist", 2)
     if path.exists() and not force:
         raise LhBenchError(f"{path} exists (use --force to replace it)", 2)
     return path

@@ -79,3 +79,5 @@ def test_learner_args_change_the_round_and_go_to_their_own_file(finished_run, tm
     assert row != seed["few_shot"]["mean"][-1]  # the run's own round, at its rate, moved the learner
     assert (own.read_bytes() if own.exists() else None) == before  # the run's own ablation untouched
     assert main(argv) == 2 and "exists (use --force" in capsys.readouterr().err
+    assert main(argv[:-1] + [str(tmp_path / "no" / "lr.json")]) == 2
+    assert "its folder does not exist" in capsys.readouterr().err
