@@ -20,9 +20,7 @@ import time
 import numpy as np
 import torch
 
-from lh_bench.agents.r2d2.agent import R2D2Agent
-from lh_bench.agents.r2d2.config import make_config, parse_method
-from lh_bench.agents.r2d2.selfplay import SelfPlayActor
+from lh_bench.agents.r2d2.bench import bench_learner
 
 
 def main() -> None:
@@ -32,13 +30,8 @@ def main() -> None:
     ap.add_argument("--type", type=int, default=1)
     args = ap.parse_args()
     torch.set_num_threads(1)
-    cfg = make_config(
-        "cpu_small", type=args.type, **parse_method("iql"), num_games=128, batch_size=32, replay_capacity=1024,
-        burn_in=64, torch_threads=1,
-    )  # fmt: skip
-    eager = R2D2Agent(cfg, device="cpu", seed=0)
-    actor = SelfPlayActor(eager, 128, seed_base=1 << 40)
-    eager.ensure_replay(seats=actor.seats_per_item, rows=actor.B * actor.P)
+    eager, actor = bench_learner(args.type, "iql", games=128, batch=32, device="cpu", threads=1)
+    cfg = eager.config
     while not eager.ready():
         actor.run(8)
     compiled = copy.deepcopy(eager)

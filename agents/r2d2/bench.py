@@ -31,18 +31,17 @@ from .update_bench import update_vs_bare
 SLICE = 8  # act-loop steps per timed slice
 
 
-def measure(
+def bench_learner(
     type_: int = 1,
     method: str = "iql",
     games: int = 128,
-    steps: int = 320,
-    updates: int = 20,
     batch: int = 32,
     device: str = "auto",
     threads: int | None = None,
     hidden: int = 0,
-) -> dict:
-    """The figures of the module docstring as a dict (see ``lh-bench bench train --json``)."""
+) -> tuple[R2D2Agent, SelfPlayActor]:
+    """The benchmark's learner (seed 0, ``cpu_small`` settings, replay of max(4 x batch, 1024) sequences) and a
+    self-play actor of ``games`` games feeding its replay (not yet run)."""
     cfg = make_config(
         "cpu_small",
         type=type_,
@@ -56,8 +55,24 @@ def measure(
     )
     agent = R2D2Agent(cfg, device=device, seed=0)
     actor = SelfPlayActor(agent, games, seed_base=1 << 40)
-    rows = actor.B * (1 if actor.vdn else actor.P)
-    agent.ensure_replay(seats=actor.seats_per_item, rows=rows)
+    agent.ensure_replay(seats=actor.seats_per_item, rows=actor.B * (1 if actor.vdn else actor.P))
+    return agent, actor
+
+
+def measure(
+    type_: int = 1,
+    method: str = "iql",
+    games: int = 128,
+    steps: int = 320,
+    updates: int = 20,
+    batch: int = 32,
+    device: str = "auto",
+    threads: int | None = None,
+    hidden: int = 0,
+) -> dict:
+    """The figures of the module docstring as a dict (see ``lh-bench bench train --json``)."""
+    agent, actor = bench_learner(type_, method, games, batch, device, threads, hidden)
+    cfg = agent.config
     actor.run(8)  # compile / warm up
     sync = torch.cuda.synchronize if agent.device.type == "cuda" else (lambda: None)
     game = actor.game
