@@ -30,10 +30,8 @@ def main() -> None:
     ap.add_argument("--type", type=int, default=1)
     args = ap.parse_args()
     torch.set_num_threads(1)
-    eager, actor = bench_learner(args.type, "iql", games=128, batch=32, device="cpu", threads=1)
+    eager, _ = bench_learner(args.type, "iql", games=128, batch=32, device="cpu", threads=1, filled=True)
     cfg = eager.config
-    while not eager.ready():
-        actor.run(8)
     compiled = copy.deepcopy(eager)
     if args.target == "loss":
         compiled.loss = torch.compile(compiled.loss, dynamic=True)

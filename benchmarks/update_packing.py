@@ -40,10 +40,8 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=8)
     args = ap.parse_args()
     torch.set_num_threads(1)
-    agent, actor = bench_learner(args.type, "iql", games=128, batch=32, device="cpu", threads=1)
+    agent, _ = bench_learner(args.type, "iql", games=128, batch=32, device="cpu", threads=1, filled=True)
     cfg = agent.config
-    while not agent.ready():
-        actor.run(8)
     batches = [agent.replay.decode(agent.replay.sample(cfg.batch_size)[0], agent.device) for _ in range(8)]
     nets = {}
     for name in ("padded", "packed"):

@@ -39,9 +39,11 @@ def bench_learner(
     device: str = "auto",
     threads: int | None = None,
     hidden: int = 0,
+    filled: bool = False,
 ) -> tuple[R2D2Agent, SelfPlayActor]:
     """The benchmark's learner (seed 0, ``cpu_small`` settings, replay of max(4 x batch, 1024) sequences) and a
-    self-play actor of ``games`` games feeding its replay (not yet run)."""
+    self-play actor of ``games`` games feeding its replay: not yet run, or with ``filled`` run until the replay
+    is ready for updates."""
     cfg = make_config(
         "cpu_small",
         type=type_,
@@ -56,6 +58,8 @@ def bench_learner(
     agent = R2D2Agent(cfg, device=device, seed=0)
     actor = SelfPlayActor(agent, games, seed_base=1 << 40)
     agent.ensure_replay(seats=actor.seats_per_item, rows=actor.B * (1 if actor.vdn else actor.P))
+    while filled and not agent.ready():
+        actor.run(8)
     return agent, actor
 
 
