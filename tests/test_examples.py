@@ -62,3 +62,23 @@ def test_cp_row_comparison_counts_pairs_apart_by_more_than_their_noise():
     assert r["mean_abs_difference"] == pytest.approx((4.0 + 0.5) / 3)
     with pytest.raises(SystemExit, match="ID=FILE.pt"):
         rows.extra_agent("no-equals-sign.pt", None)
+
+
+def test_distillation_loss_is_zero_huber_and_full_agreement_on_the_teachers_own_q():
+    import torch
+
+    distill = _load_example("distill_narrow_learner")
+    T, K, A, noop = 6, 3, 5, 4
+    torch.manual_seed(0)
+    teacher_q = torch.randn(T, K, A)
+    legal = torch.ones(T, K, A)
+    legal[..., noop] = 0.0  # every step on turn: the no-op is illegal
+    lens = torch.tensor([6, 4, 2])
+    same, agree = distill.distill_loss(teacher_q.clone(), teacher_q, legal, lens, noop, q_weight=1.0)
+    assert agree == 1.0
+    ce_only, _ = distill.distill_loss(teacher_q.clone(), teacher_q, legal, lens, noop, q_weight=0.0)
+    assert torch.allclose(same, ce_only)  # no Huber term when the Q values match
+    shifted, agree_shifted = distill.distill_loss(teacher_q + 1.0, teacher_q, legal, lens, noop, q_weight=1.0)
+    assert agree_shifted == 1.0  # a constant shift keeps every greedy move
+    # the Huber term of a shift by 1 is 0.5 per valid step; steps past an item's length count for nothing
+    assert torch.allclose(shifted - same, 0.5 * lens.float())
