@@ -43,11 +43,6 @@ class RunRequest:
     threads: int | None = None
 
 
-def budget_key(key: str, budget: str) -> str:
-    """``budget.KEY`` (an override of the chosen budget) is ``budgets.<budget>.KEY``; other keys stay."""
-    return f"budgets.{budget}.{key[len('budget.') :]}" if key.startswith("budget.") else key
-
-
 def run_task(req: RunRequest, progress: Callable[[int, int, int], Any] | None = None) -> tuple[dict, Path]:
     """Run (or resume) ``req``; returns (the results dict, the path of results.json).
 
@@ -60,6 +55,7 @@ def run_task(req: RunRequest, progress: Callable[[int, int, int], Any] | None = 
     from .run_dir import build_manifest
     from .run_log import TensorBoardLog, WandbLog, check_loggers
     from .run_session import RESUMABLE, RunSession
+    from .task_spec import budget_key
 
     for seed in list(req.seeds or []) or [None]:
         preflight.check_arguments(seed, req.timeout)

@@ -10,6 +10,8 @@ A sweep file (YAML, read by :mod:`lh_bench.yaml_io`: safe and bounded)::
     timeout: null            # optional: per-call limit on the learner, in seconds
     learner_args: {hidden: [32, 64], lr: 0.001}   # optional: constructor keywords; a list is an axis of the grid
                              # (a list-valued keyword: a list of lists, [[64, 64]])
+    set: {budget.updates_per_epoch: [30, 90]}   # optional: task fields set before the task is checked, as
+                             # ``lh-bench run --set`` (budget.KEY: the cell's budget); a list is an axis of the grid
 
 Each cell is keyed by :func:`cell_key`, a content hash of (resolved task spec, agent, seed, budget, code version =
 ``lh_bench.__version__`` + a hash of the committed source folders that decide the numbers, when available, and the
@@ -38,7 +40,7 @@ from lh_bench.errors import LhBenchError
 from lh_bench.version import __version__
 from lh_bench.yaml_io import YamlError, load_yaml_file
 
-SWEEP_KEYS = ("tasks", "agents", "seeds", "budgets", "device", "timeout", "learner_args")
+SWEEP_KEYS = ("tasks", "agents", "seeds", "budgets", "device", "timeout", "learner_args", "set")
 CELL_FILE = "cell.json"
 
 
@@ -56,6 +58,13 @@ class Cell:
     timeout: float | None
     dir: str  # the cell's run directory
     learner_args: dict = field(default_factory=dict)  # keywords for the learner's constructor
+    overrides: dict = field(default_factory=dict)  # the sweep's ``set`` point: task key path -> value
+
+    def task_overrides(self) -> list[tuple[str, Any]]:
+        """The (``key.path``, value) pairs set in the task before it is checked (``budget.`` = this budget)."""
+        from .task_spec import budget_key
+
+        return [(budget_key(k, self.budget), v) for k, v in self.overrides.items()]
 
 
 @dataclass(frozen=True)
@@ -68,6 +77,7 @@ class Sweep:
     device: str
     timeout: float | None
     learner_args: tuple[dict, ...] = ({},)  # one dict per point of the learner-argument grid
+    overrides: tuple[dict, ...] = ({},)  # one dict per point of the ``set`` grid (task key path -> value)
 
 
 # ------------------------------------------------------------------------------------------ the sweep file
@@ -130,16 +140,39 @@ def load_sweep(path: str | Path) -> Sweep:
     timeout = data.get("timeout")
     if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, int | float) or timeout <= 0):
         fail("timeout", "expected a number of seconds > 0 (or null)")
-    grid = data.get("learner_args", {})
-    if not isinstance(grid, dict) or not all(isinstance(k, str) and k for k in grid):
-        fail("learner_args", "expected a mapping of keyword -> value or list of values")
-    axes = [(k, v if isinstance(v, list) else [v]) for k, v in grid.items()]
-    for k, values in axes:
-        if not values:
-            fail(f"learner_args.{k}", "an empty list of values")
-    points = tuple(dict(zip([k for k, _ in axes], combo)) for combo in itertools.product(*(v for _, v in axes)))
+
+    def grid(key: str, what: str) -> tuple[dict, ...]:
+        value = data.get(key, {})
+        if not isinstance(value, dict) or not all(isinstance(k, str) and k for k in value):
+            fail(key, f"expected a mapping of {what} -> value or list of values")
+        axes = [(k, v if isinstance(v, list) else [v]) for k, v in value.items()]
+        for k, values in axes:
+            if not values:
+                fail(f"{key}.{k}", "an empty list of values")
+        return tuple(dict(zip([k for k, _ in axes], combo)) for combo in itertools.product(*(v for _, v in axes)))
+
+    points = grid("learner_args", "keyword")
+    overrides = grid("set", "task key path")
     timeout = None if timeout is None else float(timeout)
-    return Sweep(path, tuple(tasks), agents, seeds, budgets, device, timeout, points)
+    sweep = Sweep(path, tuple(tasks), agents, seeds, budgets, device, timeout, points, overrides)
+    from .task_spec import budget_key
+
+    for task in sweep.tasks:  # every set point must give a valid task for every budget
+        for point in overrides:
+            for name in budgets:
+                if point:
+                    _checked_spec(task, [(budget_key(k, name), v) for k, v in point.items()], fail)
+    return sweep
+
+
+def _checked_spec(task: Path, overrides: list, fail):
+    """The spec at ``task`` with ``overrides``; a spec they make invalid fails the sweep file's ``set``."""
+    from .task_spec import TaskSpecError
+
+    try:
+        return _load_spec(task, overrides)
+    except TaskSpecError as exc:
+        fail("set", f"{task.name}: {exc.errors[0] if exc.errors else exc}")
 
 
 def code_problems(sweep: Sweep, allow_code: bool) -> list[str]:
@@ -204,33 +237,39 @@ def cell_key(
     return hashlib.sha256(blob.encode()).hexdigest()[:24]
 
 
-def _load_spec(task: str | Path):
+def _load_spec(task: str | Path, overrides=()):
     from .task_spec import load_task
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return load_task(task)
+        return load_task(task, overrides=overrides)
 
 
 def expand(sweep: Sweep, out: str | Path) -> list[Cell]:
-    """Every cell of the grid, in order tasks x (agents x learner arguments) x budgets x seeds."""
+    """Every cell of the grid, in order tasks x set points x (agents x learner arguments) x budgets x seeds.
+    A ``set`` point changes the resolved spec, and so the cell key; cells without one keep their keys."""
+    from .task_spec import budget_key
+
     code = code_version()
     cells, seen = [], set()
     for task in sweep.tasks:
-        spec = _load_spec(task)
-        resolved = spec.resolved()
-        for agent, args in itertools.product(sweep.agents, sweep.learner_args):
-            for name in sweep.budgets:
-                budget = spec.budget(name)
-                seeds = sweep.seeds if sweep.seeds is not None else spec.seeds.train[: budget.runs]
-                for seed in seeds:
-                    key = cell_key(resolved, agent, seed, {"name": name, **budget.as_dict()}, code, args)
-                    if key in seen:
-                        continue
-                    seen.add(key)
-                    d = Path(out).resolve() / "cells" / key
-                    cells.append(Cell(key, str(task), spec.id, agent, int(seed), name, sweep.device, sweep.timeout,
-                                      str(d), dict(args)))  # fmt: skip
+        for point in sweep.overrides:
+            specs = {name: _load_spec(task, [(budget_key(k, name), v) for k, v in point.items()])
+                     for name in sweep.budgets}  # fmt: skip
+            for agent, args in itertools.product(sweep.agents, sweep.learner_args):
+                for name in sweep.budgets:
+                    spec = specs[name]
+                    budget = spec.budget(name)
+                    seeds = sweep.seeds if sweep.seeds is not None else spec.seeds.train[: budget.runs]
+                    for seed in seeds:
+                        budget_id = {"name": name, **budget.as_dict()}
+                        key = cell_key(spec.resolved(), agent, seed, budget_id, code, args)
+                        if key in seen:
+                            continue
+                        seen.add(key)
+                        d = Path(out).resolve() / "cells" / key
+                        cells.append(Cell(key, str(task), spec.id, agent, int(seed), name, sweep.device,
+                                          sweep.timeout, str(d), dict(args), dict(point)))  # fmt: skip
     return cells
 
 
@@ -288,17 +327,19 @@ def _run(cell: Cell) -> dict:
     from .run_dir import build_manifest
     from .run_session import RunSession
 
-    spec = _load_spec(cell.task)
+    overrides = cell.task_overrides()
+    spec = _load_spec(cell.task, overrides)
     budget = spec.budget(cell.budget)
     identity = {"task": spec.id, "agent": cell.agent, "budget": budget.name, "seeds": [cell.seed]}
     if cell.learner_args:
         check_learner_args(cell.agent, cell.learner_args)
         identity["learner_args"] = dict(cell.learner_args)
+    extra = {"overrides": [f"{k}={v!r}" for k, v in overrides]} if overrides else {}
 
     def manifest() -> dict:
         return build_manifest(
             **identity, task_file=cell.task, task_sha256=spec.source_sha256, eval_seed=spec.seeds.eval,
-            device=cell.device, timeout=cell.timeout, created=time.time(), sweep_cell=cell.key,
+            device=cell.device, timeout=cell.timeout, created=time.time(), sweep_cell=cell.key, **extra,
         )  # fmt: skip
 
     session = RunSession(cell.dir, False, identity, spec.resolved(), manifest, start_over=True)
@@ -350,7 +391,8 @@ def summary_rows(cells: list[Cell], outcomes: list[dict]) -> list[list[Any]]:
     for c, o in zip(cells, outcomes):
         m = o.get("metrics") or {}
         rows.append(
-            [c.key[:12], c.task_id, agent_label(c.agent, c.learner_args), c.budget, c.seed, o["status"],
+            [c.key[:12], c.task_id, agent_label(c.agent, {**c.learner_args, **c.overrides}), c.budget, c.seed,
+             o["status"],
              m.get("zero_shot.A"), m.get("zero_shot.F"), o.get("error", "")]
         )  # fmt: skip
     return rows

@@ -840,6 +840,11 @@ def parse_assignments(items: Iterable[str], flag: str) -> list[tuple[str, Any]]:
     return out
 
 
+def budget_key(key: str, budget: str) -> str:
+    """``budget.KEY`` (an override of the chosen budget) is ``budgets.<budget>.KEY``; other keys stay."""
+    return f"budgets.{budget}.{key[len('budget.') :]}" if key.startswith("budget.") else key
+
+
 def apply_overrides(data: dict, overrides: Iterable[tuple[str, Any]]) -> list[tuple[tuple, str]]:
     """Set each (``a.b.c``, value) of ``overrides`` in the parsed spec ``data`` (mappings created where missing; a
     number indexes a list); the (path, message) errors of paths that cannot be set."""

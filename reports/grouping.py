@@ -52,19 +52,32 @@ def _optimizer_from_manifest(manifest: Mapping) -> str | None:
 
 def method_of(agent: str, manifest: Mapping | None = None) -> tuple[str, str]:
     """(method, optimizer) of a learner spec ``MODULE:CLASS`` / ``FILE.py:CLASS`` (see the module docstring); a run
-    given learner arguments (the manifest's ``learner_args``) is its own method, ``MLPLearner[hidden=32]``."""
+    given learner arguments (the manifest's ``learner_args``) or task overrides (``--set``, a sweep's ``set``: the
+    manifest's ``overrides``) is its own method, ``MLPLearner[hidden=32]``, ``Naive[updates_per_epoch=90]``."""
     cls = agent.rpartition(":")[2] or agent
     opt = _optimizer_from_manifest(manifest or {})
     if opt is None and cls.endswith("SGD") and len(cls) > 3:
         opt = "sgd"
-    args = (manifest or {}).get("learner_args") if isinstance(manifest, Mapping) else None
-    suffix = f"[{','.join(f'{k}={v}' for k, v in sorted(args.items()))}]" if isinstance(args, Mapping) and args else ""
+    suffix = _variant_suffix(manifest or {})
     if opt is None:
         return cls + suffix, NO_OPTIMIZER
     shown = OPTIMIZER_NAMES.get(opt.lower(), opt)
     if shown == "SGD" and cls.endswith("SGD") and len(cls) > 3:
         cls = cls[:-3]
     return cls + suffix, shown
+
+
+def _variant_suffix(manifest: Mapping) -> str:
+    """``[k=v,...]``: the run's learner arguments, then its task overrides (``budgets.<its budget>.`` dropped)."""
+    if not isinstance(manifest, Mapping):
+        return ""
+    args = manifest.get("learner_args")
+    parts = [f"{k}={v}" for k, v in sorted(args.items())] if isinstance(args, Mapping) else []
+    overrides = manifest.get("overrides")
+    if isinstance(overrides, list):
+        prefix = f"budgets.{manifest.get('budget')}."
+        parts += [o[len(prefix) :] if o.startswith(prefix) else o for o in overrides if isinstance(o, str)]
+    return f"[{','.join(parts)}]" if parts else ""
 
 
 def initial_loaded(manifest: Mapping | None) -> bool:

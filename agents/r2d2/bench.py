@@ -40,22 +40,32 @@ def bench_learner(
     threads: int | None = None,
     hidden: int = 0,
     filled: bool = False,
+    weights: str | None = None,
 ) -> tuple[R2D2Agent, SelfPlayActor]:
     """The benchmark's learner (seed 0, ``cpu_small`` settings, replay of max(4 x batch, 1024) sequences) and a
     self-play actor of ``games`` games feeding its replay: not yet run, or with ``filled`` run until the replay
-    is ready for updates."""
-    cfg = make_config(
-        "cpu_small",
-        type=type_,
-        **parse_method(method),
-        num_games=games,
-        batch_size=batch,
-        replay_capacity=max(4 * batch, 1024),
-        burn_in=max(2 * batch, 64),
-        **({} if threads is None else {"torch_threads": threads}),
-        **({"hidden": hidden} if hidden else {}),
-    )
-    agent = R2D2Agent(cfg, device=device, seed=0)
+    is ready for updates. ``weights``: a trained learner's ``.pt`` instead (its own architecture and method;
+    ``type_``, ``method`` and ``hidden`` are ignored), whose self-play games, and so its replay's sequences, run
+    as long as a trained learner's do (an untrained network's games end in a few moves)."""
+    sizes = dict(num_games=games, batch_size=batch, replay_capacity=max(4 * batch, 1024), burn_in=max(2 * batch, 64))
+    if weights is not None:
+        from .agent import load_r2d2_policy
+
+        src = load_r2d2_policy(weights, None)
+        cfg = src.config.replace(**sizes, torch_threads=1 if threads is None else threads)
+        agent = R2D2Agent(cfg, device=device, seed=0, game=src.game)
+        agent.online.load_state_dict(src.online.state_dict())
+        agent.target.load_state_dict(src.online.state_dict())
+    else:
+        cfg = make_config(
+            "cpu_small",
+            type=type_,
+            **parse_method(method),
+            **sizes,
+            **({} if threads is None else {"torch_threads": threads}),
+            **({"hidden": hidden} if hidden else {}),
+        )
+        agent = R2D2Agent(cfg, device=device, seed=0)
     actor = SelfPlayActor(agent, games, seed_base=1 << 40)
     agent.ensure_replay(seats=actor.seats_per_item, rows=actor.B * (1 if actor.vdn else actor.P))
     while filled and not agent.ready():
@@ -73,9 +83,11 @@ def measure(
     device: str = "auto",
     threads: int | None = None,
     hidden: int = 0,
+    weights: str | None = None,
 ) -> dict:
-    """The figures of the module docstring as a dict (see ``lh-bench bench train --json``)."""
-    agent, actor = bench_learner(type_, method, games, batch, device, threads, hidden)
+    """The figures of the module docstring as a dict (see ``lh-bench bench train --json``); ``weights``: time a
+    trained learner (:func:`bench_learner`)."""
+    agent, actor = bench_learner(type_, method, games, batch, device, threads, hidden, weights=weights)
     cfg = agent.config
     actor.run(8)  # compile / warm up
     sync = torch.cuda.synchronize if agent.device.type == "cuda" else (lambda: None)
@@ -137,7 +149,9 @@ def measure(
         "rounds": rounds,
         "updates": updates,
         "batch_items": cfg.effective(game.players)["batch_size"] if item_seats > 1 else batch,
+        "weights": weights,
         "updates_per_s": upd["updates_per_s"],
+        "batch_steps_mean": upd["batch_steps_mean"],
         "bare_steps_per_s": upd["bare_steps_per_s"],
         "update_harness_share": upd["harness_share"],
         "update_harness_quartiles": upd["harness_share_quartiles"],

@@ -39,6 +39,9 @@ def bare_step_fn(agent, batch_size: int):
         q.gather(2, action.unsqueeze(2)).sum().backward()
         opt.step()
 
+    step.batch_steps = [
+        int(b["x"].shape[0]) for b in batches
+    ]  # T (its longest sequence) of each batch: an update's cost scales with it
     return step
 
 
@@ -72,4 +75,5 @@ def update_vs_bare(agent, updates: int = 20, slice_len: int = 2, sync=lambda: No
         "harness_share": float(np.median(ratio)) - 1.0,
         "harness_share_quartiles": [float(v) - 1.0 for v in np.percentile(ratio, [25, 75])],
         "slices": len(up_t),
+        "batch_steps_mean": float(np.mean(bare.batch_steps)),
     }

@@ -37,6 +37,13 @@ def register_bench_train(bench_subparsers) -> None:
         default=None,
         help="torch threads (default: the CPU presets' value, 1, as pool training runs; 0: torch's choice)",
     )
+    p.add_argument(
+        "--weights",
+        metavar="FILE.pt",
+        help="time this trained learner (its architecture; --type/--method/--hidden ignored): its self-play games, "
+        "and so the sequences an update sees, are as long as a trained learner's (an untrained network's bomb out "
+        "in a few moves, and short sequences update faster)",
+    )
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run_bench_train)
 
@@ -51,7 +58,7 @@ def run_bench_train(args) -> int:
     try:
         res = measure(
             args.type, args.method, args.games, args.steps, args.updates, args.batch, args.device, args.threads,
-            args.hidden,
+            args.hidden, args.weights,
         )  # fmt: skip
     except ValueError as exc:
         raise LhBenchError(str(exc), 2) from None
@@ -66,7 +73,8 @@ def run_bench_train(args) -> int:
         f"{100 * res['overhead_quartiles'][0]:.1f}..{100 * res['overhead_quartiles'][1]:.1f}%)"
     )
     print(
-        f"learner: {res['updates_per_s']:.2f} updates/s at {res['batch_items']} sequences per update; the bare "
+        f"learner: {res['updates_per_s']:.2f} updates/s at {res['batch_items']} sequences per update "
+        f"(batches {res['batch_steps_mean']:.0f} steps long on average); the bare "
         f"forward + backward + Adam of the same batch: {res['bare_steps_per_s']:.2f}/s -> harness "
         f"{100 * res['update_harness_share']:.1f}% (quartiles {100 * res['update_harness_quartiles'][0]:.1f}.."
         f"{100 * res['update_harness_quartiles'][1]:.1f}%)"

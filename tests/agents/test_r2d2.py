@@ -462,3 +462,16 @@ def test_bench_train_measures_overhead_and_replay_bytes():
     r = measure(type_=1, games=8, steps=4, updates=2, batch=4, device="cpu")
     assert r["env_steps_per_s"] > 0 and r["updates_per_s"] > 0 and r["net_s_per_step"] > 0
     assert r["replay"]["iql_32768_sad_aux"]["total_mib"] < 300
+    assert 1 <= r["batch_steps_mean"] <= 80
+
+
+def test_bench_train_with_trained_weights_times_full_length_sequences():
+    from lh_bench.agents.r2d2.bench import measure
+    from lh_bench.harness.pool.manifest import POOL_DIR
+
+    weights = str(POOL_DIR / "value_weights" / "r2d2-iql-value-h128-s1.pt")
+    r = measure(games=32, steps=4, updates=2, batch=4, device="cpu", weights=weights)
+    assert r["weights"] == weights and "128" in r["architecture"] and r["updates_per_s"] > 0
+    # a trained learner's self-play lasts tens of moves; an untrained network's bombs out within a few
+    fresh = measure(games=32, steps=4, updates=2, batch=4, device="cpu", hidden=128)
+    assert r["batch_steps_mean"] > 50 > 35 > fresh["batch_steps_mean"]  # T: the longest sequence of a batch

@@ -3,6 +3,7 @@ worker count, idempotent reruns, one-line errors, and (Ray) retries of a job who
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -168,6 +169,45 @@ def test_learner_args_are_an_axis_of_the_grid_and_reach_the_learner(tmp_path):
     assert results[0]["per_seed"][0]["zero_shot"] != results[1]["per_seed"][0]["zero_shot"]  # other exploration
     rows = sw.summary_rows(cells, outcomes)
     assert [r[2] for r in rows] == ["LinearQLearner[epsilon=0.0,gamma=0.9]", "LinearQLearner[epsilon=0.5,gamma=0.9]"]
+
+
+def test_set_is_an_axis_of_the_grid_that_reaches_the_task_and_the_report_label(tmp_path):
+    import yaml
+
+    from lh_bench.reports.grouping import method_of
+
+    path = write_sweep(tmp_path, seeds=(3,))
+    data = yaml.safe_load(path.read_text())
+    path.write_text(yaml.safe_dump({**data, "set": {"budget.updates_per_epoch": [1, 2]}}))
+    sweep = sw.load_sweep(path)
+    assert sweep.overrides == ({"budget.updates_per_epoch": 1}, {"budget.updates_per_epoch": 2})
+    cells = sw.expand(sweep, tmp_path / "out")
+    assert len({c.key for c in cells}) == 2 and [c.overrides for c in cells] == list(sweep.overrides)
+    plain = sw.expand(dataclasses.replace(sweep, overrides=({},)), tmp_path / "out")
+    assert plain[0].key not in {c.key for c in cells}  # a set point is part of the cell's identity
+    outcomes = sw.run_sweep(cells, get_executor("local", 1), tmp_path / "out")
+    assert [o["status"] for o in outcomes] == ["done", "done"], outcomes
+    for c, n in zip(cells, (1, 2)):
+        spec = yaml.safe_load((Path(c.dir) / "spec.yaml").read_text())
+        assert spec["budgets"]["smoke"]["updates_per_epoch"] == n
+        manifest = json.loads((Path(c.dir) / "manifest.json").read_text())
+        assert manifest["overrides"] == [f"budgets.smoke.updates_per_epoch={n}"]
+        assert method_of(manifest["agent"], manifest)[0] == f"LinearQLearner[updates_per_epoch={n}]"
+    rows = sw.summary_rows(cells, outcomes)
+    assert [r[2] for r in rows] == [
+        "LinearQLearner[budget.updates_per_epoch=1]",
+        "LinearQLearner[budget.updates_per_epoch=2]",
+    ]
+
+
+def test_a_set_point_that_makes_the_task_invalid_is_refused_when_the_sweep_is_read(tmp_path):
+    import yaml
+
+    path = write_sweep(tmp_path, seeds=(3,))
+    data = yaml.safe_load(path.read_text())
+    path.write_text(yaml.safe_dump({**data, "set": {"budget.updates_per_epoch": [1, "many"]}}))
+    with pytest.raises(LhBenchError, match=r"sweep.yaml: set: tiny.yaml: .*updates_per_epoch"):
+        sw.load_sweep(path)
 
 
 # ------------------------------------------------------------------------------------------ sweeps
