@@ -5,11 +5,12 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 learner=$(python -c "from lh_bench.harness.pool.manifest import load_pool; print(load_pool().default_learner)")
-# Never partners: the learner's starting point and the agents fine-tuned from it (their conventions are the
-# learner's). The fine-tuned ones are their own groups, so they are kept out of the held-out agents too; the
-# starting point shares the learner's group and may be the held-out agent of a seen group (Intra-CP).
-never=(r2d2-iql-t1-s1 r2d2-iql-op-t1-s1 r2d2-iql-aux-t1-s1)
-not_held_out=(r2d2-iql-op-t1-s1 r2d2-iql-aux-t1-s1)
+# Never partners: the learner's starting point, the agents fine-tuned from it and its distilled student (their
+# conventions are the learner's). The fine-tuned ones are their own groups and the student a copy of the learner,
+# so they are kept out of the held-out agents too; the starting point shares the learner's group and may be the
+# held-out agent of a seen group (Intra-CP).
+never=(r2d2-iql-t1-s1 r2d2-iql-op-t1-s1 r2d2-iql-aux-t1-s1 r2d2-iql-value-h128-s1)
+not_held_out=(r2d2-iql-op-t1-s1 r2d2-iql-aux-t1-s1 r2d2-iql-value-h128-s1)
 make() {  # make ID DIFFICULTY PARTNERS [EXTRA EXCLUDES...]
     local id=$1 difficulty=$2 k=$3
     shift 3

@@ -469,7 +469,7 @@ def test_bench_train_with_trained_weights_times_full_length_sequences():
     from lh_bench.agents.r2d2.bench import measure
     from lh_bench.harness.pool.manifest import POOL_DIR
 
-    weights = str(POOL_DIR / "value_weights" / "r2d2-iql-value-h128-s1.pt")
+    weights = str(POOL_DIR / "pool_weights" / "r2d2-iql-value-h128-s1.pt")
     r = measure(games=32, steps=4, updates=2, batch=4, device="cpu", weights=weights)
     assert r["weights"] == weights and "128" in r["architecture"] and r["updates_per_s"] > 0
     # a trained learner's self-play lasts tens of moves; an untrained network's bombs out within a few

@@ -828,3 +828,30 @@ agents:
   own_td_games: 1000
   command: lh-bench pool train --method iql+op --type 1 --seed 1 --budget cpu_value --init r2d2:r2d2-iql-gr-value-t1-s1 --out
     runs/fourth-op --id r2d2-iql-op-gr-t1-s1 --set rl_anchor_updates=0 --set total_updates=3000 --save-evals
+- id: r2d2-iql-value-h128-s1
+  kind: learned
+  family: iql
+  method: IQL
+  architecture: custom (LSTM, 1 FF, 1 RNN, 128)
+  encoding: sad
+  description: 'R2D2 IQL, LSTM 128: r2d2-iql-value-t1-s1 distilled (19,000 updates on its self-play games), then 4,000
+    anchored (towards the teacher''s greedy move) and 3,000 plain self-play RL updates'
+  weights: pool_weights/r2d2-iql-value-h128-s1.pt
+  sha256: b60af978843ffe856da8f5d772dc3bdd15e14bf7e51f3901d8b8bc0eca39fc54
+  self_play_greedy: 16.605
+  self_play_sem: 0.1583
+  self_play_deals: seeds 1..2000, bomb 0, greedy (lh-bench pool noop, before)
+  seed: 1
+  init: distill:r2d2-iql-value-t1-s1
+  updates: 26000
+  wall_time_s: 2076
+  torch_threads: 1
+  own_td_per_step: 0.2378
+  own_td_games: 1000
+  command: python examples/distill_narrow_learner.py --distill 5000 --distill-decay 0 --eval-every 1000 --out d/e1;
+    python examples/distill_narrow_learner.py --init d/e1.d5000.pt --distill 20000 --distill-stop 14000 --eval-every
+    2000 --out d/e2; python examples/distill_narrow_learner.py --init d/e2.d14000.pt --anchored 4000 --plain 3000 --lr
+    2.5e-4 --lr-final 5e-5 --eval-every 1000 --out d/f2 (the file is d/f2.u7000.pt)
+  notes: made on 2026-12-25 by the script's prototype, outside the repository, with the same operations in the same
+    order (a short run of both, 30 distillation and 20 RL updates, gave identical weights and statistics); not yet
+    re-made with the committed script. Wall time is the three runs' own clocks, one core beside one or two other runs.
