@@ -1,0 +1,123 @@
+id: hard
+version: 2
+description: 'hard task: 5 partners for r2d2-iql-value-t1-s1, derived from CP'
+players: 2
+scoring:
+  bomb_score: zero
+  max_moves: 0
+encoding: sad
+learner: r2d2-iql-value-t1-s1
+partners:
+- gr-noooo-onnnn-co-s5
+- gr-ooonn-nnnoo-cn-s3
+- piers
+- gr-onnnn-noooo-cn-s3
+- gr-nnnoo-ooonn-co-s1
+held_out:
+- gr-nnnnn-ooooo-cn-s6-t2-r
+- gr-nnnno-oooon-co-s6-t2-r
+- gr-nnooo-oonnn-co-s6-t2-r
+- gr-oonnn-nnooo-cn-s6-t2-r
+held_out_seen:
+- r2d2-iql-t1-s1
+evaluation:
+  eval_every: 25
+  games: 5000
+  zero_shot:
+    enabled: true
+  few_shot:
+    enabled: true
+    updates: 50
+protocol:
+  partner_experience: true
+  partner_exploration: true
+seeds:
+  train:
+  - 10
+  - 11
+  - 12
+  - 13
+  - 14
+  eval: 9917
+budgets:
+  smoke:
+    epochs_per_task: 2
+    updates_per_epoch: 5
+    batch_size: 8
+    replay_buffer_size: 512
+    burn_in: 64
+    episodic_memory_size: 256
+    num_envs: 16
+    runs: 1
+    eval_every: 1
+    eval_games: 32
+    few_shot_updates: 2
+    few_shot_buffer_size: 128
+    few_shot_burn_in: 16
+  small:
+    epochs_per_task: 15
+    updates_per_epoch: 50
+    batch_size: 32
+    replay_buffer_size: 8192
+    burn_in: 1000
+    episodic_memory_size: 2048
+    num_envs: 128
+    runs: 1
+    eval_every: 5
+    eval_games: 200
+    few_shot_updates: 10
+    few_shot_buffer_size: 2000
+    few_shot_burn_in: 100
+  lite:
+    epochs_per_task: 20
+    updates_per_epoch: 30
+    batch_size: 32
+    replay_buffer_size: 8192
+    burn_in: 1000
+    episodic_memory_size: 2048
+    num_envs: 128
+    runs: 5
+    eval_every: 20
+    eval_games: 1000
+    few_shot_updates: 50
+    few_shot_buffer_size: 1000
+    few_shot_burn_in: 500
+    protocol:
+      partner_experience: false
+  paper:
+    epochs_per_task: 500
+    updates_per_epoch: 200
+    batch_size: 32
+    replay_buffer_size: 32768
+    burn_in: 10000
+    episodic_memory_size: 32768
+    num_envs: 800
+    runs: 5
+    eval_every: 25
+    eval_games: 5000
+    few_shot_updates: 50
+    few_shot_buffer_size: 10000
+    few_shot_burn_in: 1000
+derived_from:
+  tool: lh-bench tasks make
+  difficulty: hard
+  count: 5
+  learner: r2d2-iql-value-t1-s1
+  exclude:
+  - r2d2-iql-t1-s1
+  - r2d2-iql-op-t1-s1
+  - r2d2-iql-aux-t1-s1
+  cp: default
+  band:
+  - 3.0
+  - 12.0
+  rule: 'hard: candidates with lo <= S[l,c] < hi, S=(M+M.T)/2; of the sets whose mean
+    S[l,c] is within 1 of the candidates'' median, the one with the lowest mean S[p,q]
+    between partners (harness/task_derive.py)'
+  mean_cp: 5.9116
+  partner_pair_cp: 7.2242
+  held_out_count: 4
+  held_out_seen_count: 1
+  held_out_rule: 'held_out: groups of neither the learner nor a partner; held_out_seen:
+    their groups, the learner''s first; per group, alternately lowest/highest CP with
+    the learner; groups round-robin'
