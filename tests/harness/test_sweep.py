@@ -200,6 +200,16 @@ def test_set_is_an_axis_of_the_grid_that_reaches_the_task_and_the_report_label(t
     ]
 
 
+def test_every_shipped_sweep_file_reads_and_expands(tmp_path):
+    from paths import REPO
+
+    files = sorted((REPO / "sweeps").glob("*.yaml"))
+    assert files
+    for path in files:
+        cells = sw.expand(sw.load_sweep(path), tmp_path)
+        assert cells and len({c.key for c in cells}) == len(cells), path.name
+
+
 def test_a_set_point_that_makes_the_task_invalid_is_refused_when_the_sweep_is_read(tmp_path):
     import yaml
 
