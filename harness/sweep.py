@@ -334,7 +334,7 @@ def _run(cell: Cell) -> dict:
     if cell.learner_args:
         check_learner_args(cell.agent, cell.learner_args)
         identity["learner_args"] = dict(cell.learner_args)
-    extra = {"overrides": [f"{k}={v!r}" for k, v in overrides]} if overrides else {}
+    extra = {"overrides": [f"{k}={v!r}" for k, v in overrides], "sweep_set": dict(cell.overrides)} if overrides else {}
 
     def manifest() -> dict:
         return build_manifest(

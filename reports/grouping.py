@@ -52,8 +52,8 @@ def _optimizer_from_manifest(manifest: Mapping) -> str | None:
 
 def method_of(agent: str, manifest: Mapping | None = None) -> tuple[str, str]:
     """(method, optimizer) of a learner spec ``MODULE:CLASS`` / ``FILE.py:CLASS`` (see the module docstring); a run
-    given learner arguments (the manifest's ``learner_args``) or task overrides (``--set``, a sweep's ``set``: the
-    manifest's ``overrides``) is its own method, ``MLPLearner[hidden=32]``, ``Naive[updates_per_epoch=90]``."""
+    given learner arguments (the manifest's ``learner_args``) or made at a point of a sweep's ``set`` grid (the
+    manifest's ``sweep_set``) is its own method, ``MLPLearner[hidden=32]``, ``Naive[updates_per_epoch=90]``."""
     cls = agent.rpartition(":")[2] or agent
     opt = _optimizer_from_manifest(manifest or {})
     if opt is None and cls.endswith("SGD") and len(cls) > 3:
@@ -68,15 +68,15 @@ def method_of(agent: str, manifest: Mapping | None = None) -> tuple[str, str]:
 
 
 def _variant_suffix(manifest: Mapping) -> str:
-    """``[k=v,...]``: the run's learner arguments, then its task overrides (``budgets.<its budget>.`` dropped)."""
+    """``[k=v,...]``: the run's learner arguments, then its sweep's ``set`` point (``budget.`` dropped); the
+    ``--set`` overrides of a single run do not rename it."""
     if not isinstance(manifest, Mapping):
         return ""
     args = manifest.get("learner_args")
     parts = [f"{k}={v}" for k, v in sorted(args.items())] if isinstance(args, Mapping) else []
-    overrides = manifest.get("overrides")
-    if isinstance(overrides, list):
-        prefix = f"budgets.{manifest.get('budget')}."
-        parts += [o[len(prefix) :] if o.startswith(prefix) else o for o in overrides if isinstance(o, str)]
+    point = manifest.get("sweep_set")
+    if isinstance(point, Mapping):
+        parts += [f"{k.removeprefix('budget.')}={v}" for k, v in sorted(point.items())]
     return f"[{','.join(parts)}]" if parts else ""
 
 
