@@ -62,9 +62,14 @@ class Cell:
 
     def task_overrides(self) -> list[tuple[str, Any]]:
         """The (``key.path``, value) pairs set in the task before it is checked (``budget.`` = this budget)."""
-        from .task_spec import budget_key
+        return point_overrides(self.overrides, self.budget)
 
-        return [(budget_key(k, self.budget), v) for k, v in self.overrides.items()]
+
+def point_overrides(point: dict, budget: str) -> list[tuple[str, Any]]:
+    """A ``set`` point as (``key.path``, value) overrides for ``budget`` (``budget.KEY`` -> ``budgets.<it>.KEY``)."""
+    from .task_spec import budget_key
+
+    return [(budget_key(k, budget), v) for k, v in point.items()]
 
 
 @dataclass(frozen=True)
@@ -155,13 +160,11 @@ def load_sweep(path: str | Path) -> Sweep:
     overrides = grid("set", "task key path")
     timeout = None if timeout is None else float(timeout)
     sweep = Sweep(path, tuple(tasks), agents, seeds, budgets, device, timeout, points, overrides)
-    from .task_spec import budget_key
-
     for task in sweep.tasks:  # every set point must give a valid task for every budget
         for point in overrides:
             for name in budgets:
                 if point:
-                    _checked_spec(task, [(budget_key(k, name), v) for k, v in point.items()], fail)
+                    _checked_spec(task, point_overrides(point, name), fail)
     return sweep
 
 
@@ -248,14 +251,13 @@ def _load_spec(task: str | Path, overrides=()):
 def expand(sweep: Sweep, out: str | Path) -> list[Cell]:
     """Every cell of the grid, in order tasks x set points x (agents x learner arguments) x budgets x seeds.
     A ``set`` point changes the resolved spec, and so the cell key; cells without one keep their keys."""
-    from .task_spec import budget_key
-
     code = code_version()
     cells, seen = [], set()
     for task in sweep.tasks:
         for point in sweep.overrides:
-            specs = {name: _load_spec(task, [(budget_key(k, name), v) for k, v in point.items()])
-                     for name in sweep.budgets}  # fmt: skip
+            plain = _load_spec(task) if not point else None  # no set point: one spec serves every budget
+            specs = {name: plain or _load_spec(task, point_overrides(point, name)) for name in sweep.budgets}
+            resolved = {name: spec.resolved() for name, spec in specs.items()}
             for agent, args in itertools.product(sweep.agents, sweep.learner_args):
                 for name in sweep.budgets:
                     spec = specs[name]
@@ -263,7 +265,7 @@ def expand(sweep: Sweep, out: str | Path) -> list[Cell]:
                     seeds = sweep.seeds if sweep.seeds is not None else spec.seeds.train[: budget.runs]
                     for seed in seeds:
                         budget_id = {"name": name, **budget.as_dict()}
-                        key = cell_key(spec.resolved(), agent, seed, budget_id, code, args)
+                        key = cell_key(resolved[name], agent, seed, budget_id, code, args)
                         if key in seen:
                             continue
                         seen.add(key)

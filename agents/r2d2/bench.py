@@ -49,13 +49,11 @@ def bench_learner(
     as long as a trained learner's do (an untrained network's games end in a few moves)."""
     sizes = dict(num_games=games, batch_size=batch, replay_capacity=max(4 * batch, 1024), burn_in=max(2 * batch, 64))
     if weights is not None:
-        from .agent import load_r2d2_policy
+        from .pair_actor import load_trainable
 
-        src = load_r2d2_policy(weights, None)
-        cfg = src.config.replace(**sizes, torch_threads=1 if threads is None else threads)
-        agent = R2D2Agent(cfg, device=device, seed=0, game=src.game)
-        agent.online.load_state_dict(src.online.state_dict())
-        agent.target.load_state_dict(src.online.state_dict())
+        agent = load_trainable(
+            weights, None, seed=0, device=device, **sizes, **({} if threads is None else {"torch_threads": threads})
+        )
     else:
         cfg = make_config(
             "cpu_small",

@@ -115,12 +115,12 @@ class PairActor(SelfPlayActor):
         return pushed
 
 
-def load_trainable(path, sha256: str | None = None, seed: int = 0, **overrides) -> R2D2Agent:
+def load_trainable(path, sha256: str | None = None, seed: int = 0, device: str = "cpu", **overrides) -> R2D2Agent:
     """A trainable R2D2Agent with the weights of ``path`` (online and target) and its config with ``overrides``
-    (one torch thread)."""
+    (one torch thread unless ``overrides`` say otherwise)."""
     src = load_r2d2_policy(path, sha256)
-    cfg = src.config.replace(torch_threads=1, **overrides)
-    ag = R2D2Agent(cfg, device="cpu", seed=seed, game=src.game)
+    cfg = src.config.replace(**{"torch_threads": 1, **overrides})
+    ag = R2D2Agent(cfg, device=device, seed=seed, game=src.game)
     ag.online.load_state_dict(src.online.state_dict())
     ag.target.load_state_dict(src.online.state_dict())
     return ag
